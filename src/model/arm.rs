@@ -1,0 +1,193 @@
+//! Kinematics, muscle paths and the two-link Lagrangian dynamics.
+
+use super::params::{JointPath, Muscle, Parameters, ELBOW, MUSCLE_COUNT, SHOULDER};
+
+/// Hand position H = E + l2 (cos(q1+q2), sin(q1+q2)).
+pub fn hand_position(p: &Parameters, q: [f64; 2]) -> [f64; 2] {
+    let (l1, l2) = (p.upper_arm.length, p.forearm.length);
+    let s12 = q[0] + q[1];
+    [
+        l1 * q[0].cos() + l2 * s12.cos(),
+        l1 * q[0].sin() + l2 * s12.sin(),
+    ]
+}
+
+/// Elbow position E = l1 (cos q1, sin q1).
+pub fn elbow_position(p: &Parameters, q: [f64; 2]) -> [f64; 2] {
+    let l1 = p.upper_arm.length;
+    [l1 * q[0].cos(), l1 * q[0].sin()]
+}
+
+/// Hand Jacobian ∂H/∂q, row-major: `j[row][col]`, rows x and y.
+pub fn jacobian(p: &Parameters, q: [f64; 2]) -> [[f64; 2]; 2] {
+    let (l1, l2) = (p.upper_arm.length, p.forearm.length);
+    let (s1, c1) = q[0].sin_cos();
+    let (s12, c12) = (q[0] + q[1]).sin_cos();
+    [
+        [-l1 * s1 - l2 * s12, -l2 * s12],
+        [l1 * c1 + l2 * c12, l2 * c12],
+    ]
+}
+
+/// J̇ q̇, the velocity-product part of the hand acceleration (a = J q̈ + J̇ q̇).
+pub fn jacobian_dot_qdot(p: &Parameters, q: [f64; 2], qd: [f64; 2]) -> [f64; 2] {
+    let (l1, l2) = (p.upper_arm.length, p.forearm.length);
+    let (s1, c1) = q[0].sin_cos();
+    let (s12, c12) = (q[0] + q[1]).sin_cos();
+    let w1 = qd[0];
+    let w12 = qd[0] + qd[1];
+    [
+        -l1 * c1 * w1 * w1 - l2 * c12 * w12 * w12,
+        -l1 * s1 * w1 * w1 - l2 * s12 * w12 * w12,
+    ]
+}
+
+/// Inverse kinematics on the flexed-elbow (q2 > 0) branch. `None` when the
+/// point is out of reach.
+pub fn inverse_kinematics(p: &Parameters, hand: [f64; 2]) -> Option<[f64; 2]> {
+    let (l1, l2) = (p.upper_arm.length, p.forearm.length);
+    let [x, y] = hand;
+    let d2 = x * x + y * y;
+    let cos_q2 = (d2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+    if !(-1.0..=1.0).contains(&cos_q2) || !cos_q2.is_finite() {
+        return None;
+    }
+    let q2 = cos_q2.acos();
+    let q1 = y.atan2(x) - (l2 * q2.sin()).atan2(l1 + l2 * q2.cos());
+    Some([q1, q2])
+}
+
+/// Length contributed by one joint's path at angle `q`, and its derivative
+/// with respect to `q`.
+fn path_length(path: &JointPath, q: f64) -> (f64, f64) {
+    match *path {
+        JointPath::None => (0.0, 0.0),
+        JointPath::Pulley { radius } => (radius * q, radius),
+        JointPath::Straight {
+            origin: a,
+            insertion: b,
+            origin_angle,
+        } => {
+            let phi = origin_angle - q;
+            let (s, c) = phi.sin_cos();
+            let l = (a * a + b * b - 2.0 * a * b * c).sqrt();
+            // dl/dq = dl/dφ · dφ/dq = (ab sin φ / l) · (−1)
+            (l, -a * b * s / l)
+        }
+    }
+}
+
+/// Muscle length and moment arms at posture `q`. Moment arms are −∂l/∂q by
+/// construction (flexors positive, extensors negative).
+pub fn muscle_length(p: &Parameters, m: &Muscle, q: [f64; 2]) -> (f64, [f64; 2]) {
+    let mut length = m.rest_length;
+    let mut arms = [0.0; 2];
+    for j in [SHOULDER, ELBOW] {
+        let (l, dl) = path_length(&m.path[j], q[j]);
+        let (l_ref, _) = path_length(&m.path[j], p.reference_posture[j]);
+        length += l - l_ref;
+        arms[j] = -dl;
+    }
+    (length, arms)
+}
+
+/// Lengths (m), lengthening velocities (m/s) and moment arms (m) of all
+/// muscles.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MuscleKinematics {
+    pub length: [f64; MUSCLE_COUNT],
+    pub velocity: [f64; MUSCLE_COUNT],
+    pub moment_arm: [[f64; 2]; MUSCLE_COUNT],
+}
+
+/// The muscle paths with the reference-posture offsets worked out once, for
+/// the integrator's inner loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MusclePaths {
+    paths: [[JointPath; 2]; MUSCLE_COUNT],
+    /// Length at q = 0 minus nothing: l(q) = offset + Σ path_j(q_j).
+    offset: [f64; MUSCLE_COUNT],
+}
+
+impl MusclePaths {
+    pub fn new(p: &Parameters) -> MusclePaths {
+        let mut paths = [[JointPath::None; 2]; MUSCLE_COUNT];
+        let mut offset = [0.0; MUSCLE_COUNT];
+        for (i, m) in p.muscles.iter().enumerate() {
+            paths[i] = m.path;
+            offset[i] = m.rest_length;
+            for j in [SHOULDER, ELBOW] {
+                offset[i] -= path_length(&m.path[j], p.reference_posture[j]).0;
+            }
+        }
+        MusclePaths { paths, offset }
+    }
+
+    pub fn kinematics(&self, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
+        let mut k = MuscleKinematics::default();
+        for i in 0..MUSCLE_COUNT {
+            let (ls, ds) = path_length(&self.paths[i][SHOULDER], q[SHOULDER]);
+            let (le, de) = path_length(&self.paths[i][ELBOW], q[ELBOW]);
+            k.length[i] = self.offset[i] + ls + le;
+            k.moment_arm[i] = [-ds, -de];
+            k.velocity[i] = ds * qd[SHOULDER] + de * qd[ELBOW];
+        }
+        k
+    }
+}
+
+pub fn muscle_kinematics(p: &Parameters, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
+    MusclePaths::new(p).kinematics(q, qd)
+}
+
+/// Mass matrix M(q) (Hollerbach & Flash 1982).
+pub fn mass_matrix(p: &Parameters, q2: f64) -> [[f64; 2]; 2] {
+    let (u, f) = (&p.upper_arm, &p.forearm);
+    let (l1, r1, r2) = (u.length, u.com_distance, f.com_distance);
+    let c2 = q2.cos();
+    let m22 = f.inertia + f.mass * r2 * r2;
+    let m12 = m22 + f.mass * l1 * r2 * c2;
+    let m11 = u.inertia
+        + f.inertia
+        + u.mass * r1 * r1
+        + f.mass * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2);
+    [[m11, m12], [m12, m22]]
+}
+
+/// Coriolis and centripetal torques C(q, q̇) q̇.
+pub fn velocity_torques(p: &Parameters, q2: f64, qd: [f64; 2]) -> [f64; 2] {
+    let h = p.forearm.mass * p.upper_arm.length * p.forearm.com_distance * q2.sin();
+    [-h * qd[1] * (2.0 * qd[0] + qd[1]), h * qd[0] * qd[0]]
+}
+
+/// Kinetic energy ½ q̇ᵀ M q̇.
+pub fn kinetic_energy(p: &Parameters, q: [f64; 2], qd: [f64; 2]) -> f64 {
+    let m = mass_matrix(p, q[1]);
+    0.5 * (m[0][0] * qd[0] * qd[0] + 2.0 * m[0][1] * qd[0] * qd[1] + m[1][1] * qd[1] * qd[1])
+}
+
+/// Solves the 2×2 system a x = b.
+pub fn solve2(a: [[f64; 2]; 2], b: [f64; 2]) -> [f64; 2] {
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    [
+        (b[0] * a[1][1] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ]
+}
+
+/// Joint accelerations from M q̈ + C q̇ = τ + Jᵀ F.
+pub fn joint_acceleration(
+    p: &Parameters,
+    q: [f64; 2],
+    qd: [f64; 2],
+    torque: [f64; 2],
+    hand_force: [f64; 2],
+) -> [f64; 2] {
+    let j = jacobian(p, q);
+    let c = velocity_torques(p, q[1], qd);
+    let rhs = [
+        torque[0] + j[0][0] * hand_force[0] + j[1][0] * hand_force[1] - c[0],
+        torque[1] + j[0][1] * hand_force[0] + j[1][1] * hand_force[1] - c[1],
+    ];
+    solve2(mass_matrix(p, q[1]), rhs)
+}

@@ -1,0 +1,37 @@
+//! The λ-model muscle law: activation, steady-state force, force–velocity,
+//! passive elasticity.
+
+use super::params::{Muscle, MuscleLaw};
+
+/// Activation A = [l(t−d) − λ + μ l̇(t−d)]⁺ (m).
+#[inline]
+pub fn activation(law: &MuscleLaw, delayed_length: f64, delayed_velocity: f64, lambda: f64) -> f64 {
+    (delayed_length - lambda + law.mu * delayed_velocity).max(0.0)
+}
+
+/// Steady-state active force M̃ = ρ (exp(c A) − 1) (N).
+#[inline]
+pub fn steady_force(law: &MuscleLaw, m: &Muscle, activation: f64) -> f64 {
+    m.rho * (law.c * activation).exp_m1()
+}
+
+/// Force–velocity factor f(v), v = l̇ / l_rest (lengthening positive).
+#[inline]
+pub fn force_velocity(law: &MuscleLaw, m: &Muscle, velocity: f64) -> f64 {
+    let [f1, f2, f3, f4, f5] = law.force_velocity;
+    let v = velocity / m.rest_length;
+    f1 + f2 * (f3 + f4 * v).atan() + f5 * v
+}
+
+/// Passive elastic force k (l − l_slack)⁺, slack at the reference posture.
+#[inline]
+pub fn passive_force(m: &Muscle, length: f64) -> f64 {
+    m.passive_stiffness * (length - m.rest_length).max(0.0)
+}
+
+/// Total muscle force: developed force scaled by force–velocity, plus passive;
+/// never negative because a muscle cannot push.
+#[inline]
+pub fn total_force(law: &MuscleLaw, m: &Muscle, developed: f64, length: f64, velocity: f64) -> f64 {
+    (developed * force_velocity(law, m, velocity) + passive_force(m, length)).max(0.0)
+}

@@ -1,0 +1,315 @@
+//! Every model parameter, with its default and where the default comes from.
+//!
+//! Units are SI throughout (m, rad, N, s). The paper states the muscle law in
+//! millimetres (c = 0.112 mm⁻¹); that conversion happens once, here, in the
+//! default of [`MuscleLaw::c`] (0.112 mm⁻¹ = 112 m⁻¹).
+
+use std::f64::consts::PI;
+
+/// Number of muscles in the model.
+pub const MUSCLE_COUNT: usize = 6;
+
+/// The muscles, in the order used everywhere (arrays, value references, CSV).
+pub const MUSCLE_NAMES: [&str; MUSCLE_COUNT] = [
+    "pectoralis",
+    "deltoid",
+    "biceps_long",
+    "triceps_lateral",
+    "biceps_short",
+    "triceps_long",
+];
+
+/// Indices into muscle arrays, named after the muscles.
+pub mod muscle {
+    pub const PECTORALIS: usize = 0;
+    pub const DELTOID: usize = 1;
+    pub const BICEPS_LONG: usize = 2;
+    pub const TRICEPS_LATERAL: usize = 3;
+    pub const BICEPS_SHORT: usize = 4;
+    pub const TRICEPS_LONG: usize = 5;
+}
+
+/// Joint indices.
+pub const SHOULDER: usize = 0;
+pub const ELBOW: usize = 1;
+pub const JOINT_NAMES: [&str; 2] = ["shoulder", "elbow"];
+
+/// Range of joint angles over which the flexor geometry is specified to give
+/// moment arms between 2 and 4 cm (model.md). It covers every posture of the
+/// paper's experiments with margin; the dynamics themselves have no joint limits.
+pub const SHOULDER_RANGE: (f64, f64) = (-25.0 * PI / 180.0, 85.0 * PI / 180.0);
+pub const ELBOW_RANGE: (f64, f64) = (35.0 * PI / 180.0, 145.0 * PI / 180.0);
+
+/// A rigid link of the arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Joint-to-joint length (m).
+    pub length: f64,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Distance of the centre of mass from the proximal joint (m).
+    pub com_distance: f64,
+    /// Moment of inertia about the centre of mass (kg m²).
+    pub inertia: f64,
+}
+
+/// How a muscle's path crosses one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointPath {
+    /// The muscle does not cross this joint.
+    None,
+    /// Extensor wrapping a pulley of constant radius: the length grows by
+    /// `radius · Δq` with flexion, so the moment arm is `−radius`.
+    Pulley { radius: f64 },
+    /// Flexor running straight from an origin at `origin` m from the joint on the
+    /// proximal side to an insertion `insertion` m along the distal segment.
+    /// The interior angle at the joint is `origin_angle − q`.
+    Straight {
+        origin: f64,
+        insertion: f64,
+        origin_angle: f64,
+    },
+}
+
+/// One muscle's own parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Muscle {
+    /// Force scale ρ of the exponential force–activation law (N) [paper].
+    pub rho: f64,
+    /// Passive stiffness k (N/m) [paper].
+    pub passive_stiffness: f64,
+    /// Muscle length at the reference posture (m) [chosen]; also the slack
+    /// length of the passive element and the length that normalizes velocity in
+    /// the force–velocity law.
+    pub rest_length: f64,
+    /// Path across the shoulder and the elbow.
+    pub path: [JointPath; 2],
+}
+
+/// Constants of the λ-model muscle law shared by all muscles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuscleLaw {
+    /// Exponential shape c (1/m): 0.112 mm⁻¹ [paper].
+    pub c: f64,
+    /// Velocity sensitivity μ of the reflex (s) [paper].
+    pub mu: f64,
+    /// Reflex delay d on length and velocity feedback (s) [paper].
+    pub reflex_delay: f64,
+    /// Time constant of the critically damped force development filter (s)
+    /// [paper: 25 ms, settling in about 150 ms].
+    pub force_time_constant: f64,
+    /// Force–velocity sigmoid f(v) = f1 + f2 atan(f3 + f4 v) + f5 v, v = l̇/l_rest
+    /// (1/s, lengthening > 0) [chosen: λ-model tongue code of the same group].
+    pub force_velocity: [f64; 5],
+}
+
+/// Isometric mode: the hand is held at a fixed point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Isometric {
+    pub enabled: bool,
+    /// Held hand position (m).
+    pub hand: [f64; 2],
+}
+
+/// Everything that defines a simulation except the inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameters {
+    pub upper_arm: Segment,
+    pub forearm: Segment,
+    pub muscles: [Muscle; MUSCLE_COUNT],
+    pub law: MuscleLaw,
+    /// Posture at which muscle lengths equal their rest lengths (rad) [chosen].
+    pub reference_posture: [f64; 2],
+    /// Initial joint angles (rad); ignored in isometric mode, where the posture
+    /// follows from the held hand position.
+    pub initial_angles: [f64; 2],
+    /// Initial joint angular velocities (rad/s).
+    pub initial_velocities: [f64; 2],
+    /// Co-contraction of the initial λ set: the common activation (m) that each
+    /// muscle would have if the λs were `length − cocontraction`; the initial set
+    /// is the equilibrium set nearest to that one [chosen].
+    pub cocontraction: f64,
+    pub isometric: Isometric,
+    /// Passive viscosity of each joint (N m s/rad) [chosen], see the default.
+    pub joint_viscosity: [f64; 2],
+    /// Fixed internal integration step (s) [chosen].
+    pub integration_step: f64,
+}
+
+const DEG: f64 = PI / 180.0;
+
+/// Shoulder flexor origin direction: the pectoralis and biceps short head pull
+/// towards a point on the chest at this angle from the +x axis. 120° puts the
+/// 2–4 cm moment-arm window on the shoulder range of the experiments [chosen].
+pub const DEFAULT_SHOULDER_ORIGIN_ANGLE: f64 = 120.0 * DEG;
+
+fn flexor(origin_angle: f64) -> JointPath {
+    // a ≈ 0.25 m, b ≈ 0.04 m give 2–4 cm (model.md).
+    JointPath::Straight {
+        origin: 0.25,
+        insertion: 0.04,
+        origin_angle,
+    }
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        use JointPath::{None as Free, Pulley};
+        let shoulder_flexor = flexor(DEFAULT_SHOULDER_ORIGIN_ANGLE);
+        // At the elbow the origin lies on the upper arm, pointing back to the
+        // shoulder: the interior angle is π − q2.
+        let elbow_flexor = flexor(PI);
+        let m = |rho, k, rest, s, e| Muscle {
+            rho,
+            passive_stiffness: k,
+            rest_length: rest,
+            path: [s, e],
+        };
+        Parameters {
+            // Gribble's public two-joint arm code.
+            upper_arm: Segment {
+                length: 0.3384,
+                mass: 2.10,
+                com_distance: 0.1692,
+                inertia: 0.025,
+            },
+            forearm: Segment {
+                length: 0.4554,
+                mass: 1.65,
+                com_distance: 0.2277,
+                inertia: 0.075,
+            },
+            // ρ and k from the paper; rest lengths chosen in the 0.1–0.3 m range
+            // of whole muscles (two-joint muscles longest).
+            muscles: [
+                m(16.8, 291.5, 0.18, shoulder_flexor, Free),
+                m(12.6, 218.6, 0.14, Pulley { radius: 0.02 }, Free),
+                m(19.0, 329.7, 0.28, Free, elbow_flexor),
+                m(12.0, 208.2, 0.20, Free, Pulley { radius: 0.025 }),
+                m(4.2, 72.9, 0.30, shoulder_flexor, elbow_flexor),
+                m(
+                    13.4,
+                    232.5,
+                    0.28,
+                    Pulley { radius: 0.02 },
+                    Pulley { radius: 0.025 },
+                ),
+            ],
+            law: MuscleLaw {
+                c: 112.0,
+                mu: 0.05,
+                reflex_delay: 0.030,
+                force_time_constant: 0.025,
+                force_velocity: [0.80, 0.5, 0.43, 0.533, 0.0329],
+            },
+            reference_posture: [45.0 * DEG, 90.0 * DEG],
+            initial_angles: [45.0 * DEG, 90.0 * DEG],
+            initial_velocities: [0.0, 0.0],
+            cocontraction: DEFAULT_COCONTRACTION,
+            isometric: Isometric {
+                enabled: false,
+                hand: [0.0, 0.40],
+            },
+            joint_viscosity: DEFAULT_JOINT_VISCOSITY,
+            integration_step: 0.001,
+        }
+    }
+}
+
+/// Default co-contraction (m of activation). Gives a shoulder stiffness of
+/// about 15 N m/rad at the default posture (see `statics::joint_stiffness` and
+/// the test `default_cocontraction_gives_realistic_stiffness`).
+pub const DEFAULT_COCONTRACTION: f64 = 0.010;
+
+/// Default passive joint viscosity (N m s/rad) [chosen]. model.md's muscle
+/// law alone (reflex damping μ behind a 30 ms delay and the 25 ms force filter,
+/// plus the weak force–velocity damping) leaves the arm unstable after a λ step
+/// at the default co-contraction; measured human arm viscosity is about
+/// 2.3 N m s/rad (Shadmehr & Mussa-Ivaldi 1994's diagonal), so the joints get
+/// 2 N m s/rad of tissue viscosity. Set it to 0 to study the muscle law alone.
+pub const DEFAULT_JOINT_VISCOSITY: [f64; 2] = [2.0, 2.0];
+
+/// A parameter value that cannot be simulated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InvalidParameter {
+    pub name: String,
+    pub value: f64,
+    pub reason: &'static str,
+}
+
+impl std::fmt::Display for InvalidParameter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} = {}: {}", self.name, self.value, self.reason)
+    }
+}
+
+impl std::error::Error for InvalidParameter {}
+
+impl Parameters {
+    /// Checks the combination of parameters that single-value ranges cannot
+    /// express.
+    pub fn validate(&self) -> Result<(), InvalidParameter> {
+        let bad = |name: &str, value: f64, reason| {
+            Err(InvalidParameter {
+                name: name.to_string(),
+                value,
+                reason,
+            })
+        };
+        let h = self.integration_step;
+        if !(h.is_finite() && h > 0.0) {
+            return bad("integration.step", h, "must be positive");
+        }
+        let d = self.law.reflex_delay;
+        if !(d.is_finite() && d >= 0.0) {
+            return bad("muscle.reflex_delay", d, "must be zero or positive");
+        }
+        if d > 0.0 && d < h {
+            return bad(
+                "muscle.reflex_delay",
+                d,
+                "must be zero or at least integration.step",
+            );
+        }
+        if !(self.law.force_time_constant > 0.0) {
+            return bad(
+                "muscle.force_time_constant",
+                self.law.force_time_constant,
+                "must be positive",
+            );
+        }
+        for (seg, name) in [(&self.upper_arm, "upper_arm"), (&self.forearm, "forearm")] {
+            if !(seg.length > 0.0) {
+                return bad(&format!("{name}.length"), seg.length, "must be positive");
+            }
+            if !(seg.mass > 0.0) {
+                return bad(&format!("{name}.mass"), seg.mass, "must be positive");
+            }
+            if !(seg.inertia > 0.0) {
+                return bad(&format!("{name}.inertia"), seg.inertia, "must be positive");
+            }
+        }
+        for (i, m) in self.muscles.iter().enumerate() {
+            if !(m.rest_length > 0.0) {
+                return bad(
+                    &format!("{}.rest_length", MUSCLE_NAMES[i]),
+                    m.rest_length,
+                    "must be positive",
+                );
+            }
+        }
+        if self.isometric.enabled {
+            let [x, y] = self.isometric.hand;
+            let r = x.hypot(y);
+            let (l1, l2) = (self.upper_arm.length, self.forearm.length);
+            if r >= l1 + l2 || r <= (l1 - l2).abs() {
+                return bad(
+                    "isometric.hand.x",
+                    x,
+                    "held hand position is out of the arm's reach",
+                );
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,721 @@
+//! Time integration: the state, the reflex-delay history, fixed-step RK4 with
+//! sub-stepping, and the outputs computed from the state and its derivative.
+
+use std::collections::VecDeque;
+
+use super::arm::{self, joint_acceleration, muscle_kinematics, MuscleKinematics, MusclePaths};
+use super::muscle::{activation, force_velocity, steady_force, total_force};
+use super::params::{Parameters, MUSCLE_COUNT};
+use super::statics::{self, StaticsError};
+
+/// Inputs held over a communication step (and ramped by their derivatives).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inputs {
+    /// Threshold lengths λ (m), one per muscle.
+    pub lambda: [f64; MUSCLE_COUNT],
+    /// External force on the hand (N).
+    pub hand_force: [f64; 2],
+}
+
+/// Rates of change of the inputs over the next communication step (first
+/// order input derivatives; zero means hold).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct InputRates {
+    pub lambda: [f64; MUSCLE_COUNT],
+    pub hand_force: [f64; 2],
+}
+
+/// The continuous state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State {
+    pub q: [f64; 2],
+    pub qd: [f64; 2],
+    /// Developed (filtered) active force M of each muscle (N).
+    pub force: [f64; MUSCLE_COUNT],
+    /// Its rate Ṁ (N/s).
+    pub force_rate: [f64; MUSCLE_COUNT],
+}
+
+impl State {
+    fn axpy(&self, a: f64, d: &State) -> State {
+        let mut s = *self;
+        for j in 0..2 {
+            s.q[j] += a * d.q[j];
+            s.qd[j] += a * d.qd[j];
+        }
+        for i in 0..MUSCLE_COUNT {
+            s.force[i] += a * d.force[i];
+            s.force_rate[i] += a * d.force_rate[i];
+        }
+        s
+    }
+
+    fn is_finite(&self) -> bool {
+        self.q
+            .iter()
+            .chain(&self.qd)
+            .chain(&self.force)
+            .chain(&self.force_rate)
+            .all(|v| v.is_finite())
+    }
+}
+
+/// Muscle length and lengthening velocity at one instant, for the delay line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub time: f64,
+    pub length: [f64; MUSCLE_COUNT],
+    pub velocity: [f64; MUSCLE_COUNT],
+}
+
+/// Everything a master can read at the current time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    pub angle: [f64; 2],
+    pub angular_velocity: [f64; 2],
+    pub angular_acceleration: [f64; 2],
+    /// Net muscle torque at each joint (N m).
+    pub torque: [f64; 2],
+    pub hand: [f64; 2],
+    pub hand_velocity: [f64; 2],
+    pub hand_acceleration: [f64; 2],
+    /// Force the hand exerts on the isometric constraint (N); zero when free.
+    pub hand_force: [f64; 2],
+    pub hand_force_derivative: [f64; 2],
+    pub hand_force_second_derivative: [f64; 2],
+    pub muscle_length: [f64; MUSCLE_COUNT],
+    pub muscle_velocity: [f64; MUSCLE_COUNT],
+    pub muscle_activation: [f64; MUSCLE_COUNT],
+    pub muscle_force: [f64; MUSCLE_COUNT],
+}
+
+/// Why a simulation could not start or go on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    Parameter(super::params::InvalidParameter),
+    Statics(StaticsError),
+    /// The state became non-finite or physically absurd at `time`; the
+    /// simulator holds the last good state, at `last_good_time`.
+    Diverged {
+        time: f64,
+        last_good_time: f64,
+        what: String,
+    },
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Parameter(e) => write!(f, "invalid parameter: {e}"),
+            SimError::Statics(e) => write!(f, "{e}"),
+            SimError::Diverged {
+                time,
+                last_good_time,
+                what,
+            } => write!(
+                f,
+                "the simulation diverged at t = {time} s ({what}); the state at t = {last_good_time} s is kept"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// Joint speeds beyond this (rad/s, about 57 000 °/s) are no human movement:
+/// the integration has gone unstable, so the step is refused.
+pub const DIVERGENCE_SPEED: f64 = 1.0e3;
+
+/// Delayed muscle length and velocity for all muscles at one stage time.
+#[derive(Clone, Copy, Debug)]
+struct Delayed {
+    length: [f64; MUSCLE_COUNT],
+    velocity: [f64; MUSCLE_COUNT],
+}
+
+/// What the reflex loop commands at one instant: activation and the
+/// steady-state force the filter tracks.
+#[derive(Clone, Copy, Debug)]
+struct Drive {
+    activation: [f64; MUSCLE_COUNT],
+    target: [f64; MUSCLE_COUNT],
+}
+
+/// Everything derived from a state at one instant.
+struct Evaluation {
+    derivative: State,
+    kin: MuscleKinematics,
+    activation: [f64; MUSCLE_COUNT],
+    muscle_force: [f64; MUSCLE_COUNT],
+    torque: [f64; 2],
+}
+
+/// A running simulation of the arm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulator {
+    params: Parameters,
+    paths: MusclePaths,
+    time: f64,
+    inputs: Inputs,
+    rates: InputRates,
+    state: State,
+    history: VecDeque<Sample>,
+    equilibrium_lambda: [f64; MUSCLE_COUNT],
+}
+
+impl Simulator {
+    /// Starts at rest (or with the initial velocities) at `start_time`, with the
+    /// force filters settled on the forces the inputs produce at that posture,
+    /// and the delay history filled with the initial state.
+    pub fn new(
+        params: &Parameters,
+        inputs: &Inputs,
+        start_time: f64,
+    ) -> Result<Simulator, SimError> {
+        params.validate().map_err(SimError::Parameter)?;
+        let (q, qd) = if params.isometric.enabled {
+            let q = arm::inverse_kinematics(params, params.isometric.hand).ok_or(
+                SimError::Statics(StaticsError::OutOfReach(params.isometric.hand)),
+            )?;
+            (q, [0.0, 0.0])
+        } else {
+            (params.initial_angles, params.initial_velocities)
+        };
+        let equilibrium_lambda =
+            statics::equilibrium_lambda(params, q).map_err(SimError::Statics)?;
+        let kin = muscle_kinematics(params, q, qd);
+        let mut state = State {
+            q,
+            qd,
+            ..State::default()
+        };
+        for i in 0..MUSCLE_COUNT {
+            let a = activation(
+                &params.law,
+                kin.length[i],
+                kin.velocity[i],
+                inputs.lambda[i],
+            );
+            state.force[i] = steady_force(&params.law, &params.muscles[i], a);
+        }
+        let mut history = VecDeque::new();
+        history.push_back(Sample {
+            time: start_time,
+            length: kin.length,
+            velocity: kin.velocity,
+        });
+        let sim = Simulator {
+            params: params.clone(),
+            paths: MusclePaths::new(params),
+            time: start_time,
+            inputs: *inputs,
+            rates: InputRates::default(),
+            state,
+            history,
+            equilibrium_lambda,
+        };
+        if !state.is_finite() {
+            return Err(SimError::Diverged {
+                time: start_time,
+                last_good_time: start_time,
+                what: "initial muscle forces are not finite".into(),
+            });
+        }
+        Ok(sim)
+    }
+
+    pub fn params(&self) -> &Parameters {
+        &self.params
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+    pub fn inputs(&self) -> &Inputs {
+        &self.inputs
+    }
+    pub fn input_rates(&self) -> &InputRates {
+        &self.rates
+    }
+    /// The outputs at the current time, worked out from the state, its
+    /// derivative and the inputs (each call computes them afresh).
+    pub fn outputs(&self) -> Outputs {
+        self.compute_outputs()
+    }
+    /// The λ set that holds the initial posture at rest.
+    pub fn equilibrium_lambda(&self) -> &[f64; MUSCLE_COUNT] {
+        &self.equilibrium_lambda
+    }
+    /// The delay line (oldest first).
+    pub fn history(&self) -> &VecDeque<Sample> {
+        &self.history
+    }
+
+    /// Sets the inputs held from now on.
+    pub fn set_inputs(&mut self, inputs: &Inputs) {
+        self.inputs = *inputs;
+    }
+
+    /// Sets the input rates used over the next `advance` only.
+    pub fn set_input_rates(&mut self, rates: &InputRates) {
+        self.rates = *rates;
+    }
+
+    /// Total mechanical energy of the free arm (kinetic; the plane is
+    /// horizontal so there is no potential energy).
+    pub fn kinetic_energy(&self) -> f64 {
+        arm::kinetic_energy(&self.params, self.state.q, self.state.qd)
+    }
+
+    /// Advances by `h` seconds in equal sub-steps no longer than the internal
+    /// step. Inputs ramp with their rates over the step; afterwards they hold
+    /// their end values and the rates are reset to zero.
+    ///
+    /// On divergence the simulator keeps the last good sub-step (time, state,
+    /// history and inputs consistent with it) and returns an error.
+    pub fn advance(&mut self, h: f64) -> Result<(), SimError> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Ok(());
+        }
+        let dt = self.params.integration_step;
+        let n = ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        let sub = h / n as f64;
+        let t0 = self.time;
+        let start_inputs = self.inputs;
+        let rates = self.rates;
+        let inputs_at = |t: f64| {
+            let mut u = start_inputs;
+            let e = t - t0;
+            for i in 0..MUSCLE_COUNT {
+                u.lambda[i] += rates.lambda[i] * e;
+            }
+            for j in 0..2 {
+                u.hand_force[j] += rates.hand_force[j] * e;
+            }
+            u
+        };
+        let mut result = Ok(());
+        for k in 0..n {
+            let ta = t0 + k as f64 * sub;
+            let tb = if k + 1 == n {
+                t0 + h
+            } else {
+                t0 + (k + 1) as f64 * sub
+            };
+            let step = tb - ta;
+            match self.rk4(ta, step, &inputs_at) {
+                Ok(next) => {
+                    self.state = next;
+                    self.time = tb;
+                    self.inputs = inputs_at(tb);
+                    self.record_history();
+                }
+                Err(what) => {
+                    result = Err(SimError::Diverged {
+                        time: tb,
+                        last_good_time: ta,
+                        what,
+                    });
+                    break;
+                }
+            }
+        }
+        self.rates = InputRates::default();
+        result
+    }
+
+    fn rk4(&self, t: f64, h: f64, inputs_at: &dyn Fn(f64) -> Inputs) -> Result<State, String> {
+        let tm = t + 0.5 * h;
+        let te = t + h;
+        let (u0, um, ue) = (inputs_at(t), inputs_at(tm), inputs_at(te));
+        // With a delay the drive does not depend on the stage state, so it is
+        // worked out once per stage time (stages 2 and 3 share one).
+        let (d0, dm, de) = (
+            self.delayed_drive(t, &u0),
+            self.delayed_drive(tm, &um),
+            self.delayed_drive(te, &ue),
+        );
+        let s = &self.state;
+        let k1 = self.evaluate(s, d0.as_ref(), &u0).derivative;
+        let k2 = self
+            .evaluate(&s.axpy(0.5 * h, &k1), dm.as_ref(), &um)
+            .derivative;
+        let k3 = self
+            .evaluate(&s.axpy(0.5 * h, &k2), dm.as_ref(), &um)
+            .derivative;
+        let k4 = self.evaluate(&s.axpy(h, &k3), de.as_ref(), &ue).derivative;
+        let mut next = *s;
+        next = next.axpy(h / 6.0, &k1);
+        next = next.axpy(h / 3.0, &k2);
+        next = next.axpy(h / 3.0, &k3);
+        next = next.axpy(h / 6.0, &k4);
+        if !next.is_finite() {
+            return Err("the state became non-finite".into());
+        }
+        let speed = next.qd[0].abs().max(next.qd[1].abs());
+        if speed > DIVERGENCE_SPEED {
+            return Err(format!(
+                "joint speed {speed:.3e} rad/s exceeds {DIVERGENCE_SPEED:e} rad/s"
+            ));
+        }
+        Ok(next)
+    }
+
+    /// Activation and steady-state force from the delayed feedback at `t`, or
+    /// `None` when the feedback is current (d = 0).
+    fn delayed_drive(&self, t: f64, u: &Inputs) -> Option<Drive> {
+        self.delayed(t)
+            .map(|d| self.drive(&d.length, &d.velocity, &u.lambda))
+    }
+
+    fn drive(
+        &self,
+        length: &[f64; MUSCLE_COUNT],
+        velocity: &[f64; MUSCLE_COUNT],
+        lambda: &[f64; MUSCLE_COUNT],
+    ) -> Drive {
+        let law = &self.params.law;
+        let mut d = Drive {
+            activation: [0.0; MUSCLE_COUNT],
+            target: [0.0; MUSCLE_COUNT],
+        };
+        for i in 0..MUSCLE_COUNT {
+            d.activation[i] = activation(law, length[i], velocity[i], lambda[i]);
+            d.target[i] = steady_force(law, &self.params.muscles[i], d.activation[i]);
+        }
+        d
+    }
+
+    /// Length and velocity at `t − d` from the delay line (cubic Hermite, which
+    /// uses the stored velocities, so both are smooth and consistent). `None`
+    /// when `t − d` lies after the last sample: then the current values are
+    /// used (exact for d = 0).
+    fn delayed(&self, t: f64) -> Option<Delayed> {
+        let s = t - self.params.law.reflex_delay;
+        let last = self.history.back()?;
+        if s > last.time + 1e-12 * (1.0 + last.time.abs()) {
+            return None;
+        }
+        let first = self.history.front()?;
+        if s <= first.time {
+            return Some(Delayed {
+                length: first.length,
+                velocity: first.velocity,
+            });
+        }
+        let mut idx = 0;
+        while idx + 1 < self.history.len() && self.history[idx + 1].time < s {
+            idx += 1;
+        }
+        if idx + 1 >= self.history.len() {
+            return Some(Delayed {
+                length: last.length,
+                velocity: last.velocity,
+            });
+        }
+        let (a, b) = (&self.history[idx], &self.history[idx + 1]);
+        let h = b.time - a.time;
+        let u = ((s - a.time) / h).clamp(0.0, 1.0);
+        let (u2, u3) = (u * u, u * u * u);
+        let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+        let h10 = u3 - 2.0 * u2 + u;
+        let h01 = -2.0 * u3 + 3.0 * u2;
+        let h11 = u3 - u2;
+        let d00 = 6.0 * u2 - 6.0 * u;
+        let d10 = 3.0 * u2 - 4.0 * u + 1.0;
+        let d01 = -d00;
+        let d11 = 3.0 * u2 - 2.0 * u;
+        let mut out = Delayed {
+            length: [0.0; MUSCLE_COUNT],
+            velocity: [0.0; MUSCLE_COUNT],
+        };
+        for i in 0..MUSCLE_COUNT {
+            let (l0, v0, l1, v1) = (a.length[i], a.velocity[i], b.length[i], b.velocity[i]);
+            out.length[i] = h00 * l0 + h10 * h * v0 + h01 * l1 + h11 * h * v1;
+            out.velocity[i] = (d00 * l0 + d01 * l1) / h + d10 * v0 + d11 * v1;
+        }
+        Some(out)
+    }
+
+    fn record_history(&mut self) {
+        let kin = self.paths.kinematics(self.state.q, self.state.qd);
+        self.history.push_back(Sample {
+            time: self.time,
+            length: kin.length,
+            velocity: kin.velocity,
+        });
+        // Keep one sample at or before the oldest time any later query needs.
+        let oldest_needed = self.time - self.params.law.reflex_delay;
+        while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
+            self.history.pop_front();
+        }
+    }
+
+    fn evaluate(&self, s: &State, drive: Option<&Drive>, u: &Inputs) -> Evaluation {
+        let p = &self.params;
+        let law = &p.law;
+        let kin = self.paths.kinematics(s.q, s.qd);
+        let current;
+        let drive = match drive {
+            Some(d) => d,
+            None => {
+                current = self.drive(&kin.length, &kin.velocity, &u.lambda);
+                &current
+            }
+        };
+        let tau_f = law.force_time_constant;
+        let mut d = State::default();
+        let mut force = [0.0; MUSCLE_COUNT];
+        let mut torque = [0.0; 2];
+        for i in 0..MUSCLE_COUNT {
+            let m = &p.muscles[i];
+            // Critically damped: τ² M̈ + 2τ Ṁ + M = M̃.
+            d.force[i] = s.force_rate[i];
+            d.force_rate[i] =
+                (drive.target[i] - s.force[i] - 2.0 * tau_f * s.force_rate[i]) / (tau_f * tau_f);
+            force[i] = total_force(law, m, s.force[i], kin.length[i], kin.velocity[i]);
+            torque[0] += kin.moment_arm[i][0] * force[i];
+            torque[1] += kin.moment_arm[i][1] * force[i];
+        }
+        if !p.isometric.enabled {
+            d.q = s.qd;
+            let b = p.joint_viscosity;
+            let net = [torque[0] - b[0] * s.qd[0], torque[1] - b[1] * s.qd[1]];
+            d.qd = joint_acceleration(p, s.q, s.qd, net, u.hand_force);
+        }
+        Evaluation {
+            derivative: d,
+            kin,
+            activation: drive.activation,
+            muscle_force: force,
+            torque,
+        }
+    }
+
+    fn compute_outputs(&self) -> Outputs {
+        let p = &self.params;
+        let s = self.state;
+        let drive = self.delayed_drive(self.time, &self.inputs);
+        let e = self.evaluate(&s, drive.as_ref(), &self.inputs);
+        let mut o = Outputs {
+            angle: s.q,
+            angular_velocity: s.qd,
+            angular_acceleration: e.derivative.qd,
+            torque: e.torque,
+            hand: arm::hand_position(p, s.q),
+            muscle_length: e.kin.length,
+            muscle_velocity: e.kin.velocity,
+            muscle_activation: e.activation,
+            muscle_force: e.muscle_force,
+            ..Outputs::default()
+        };
+        let j = arm::jacobian(p, s.q);
+        let jdqd = arm::jacobian_dot_qdot(p, s.q, s.qd);
+        for r in 0..2 {
+            o.hand_velocity[r] = j[r][0] * s.qd[0] + j[r][1] * s.qd[1];
+            o.hand_acceleration[r] =
+                j[r][0] * e.derivative.qd[0] + j[r][1] * e.derivative.qd[1] + jdqd[r];
+        }
+        if p.isometric.enabled {
+            // Static arm: τ_m + Jᵀ (F_ext + F_c) = 0, and the hand pushes on the
+            // constraint with −F_c = J⁻ᵀ τ_m + F_ext.
+            let jt = [[j[0][0], j[1][0]], [j[0][1], j[1][1]]];
+            let mut dtau = [0.0; 2];
+            let mut ddtau = [0.0; 2];
+            for i in 0..MUSCLE_COUNT {
+                if e.muscle_force[i] > 0.0 {
+                    let f0 = force_velocity(&p.law, &p.muscles[i], 0.0);
+                    for r in 0..2 {
+                        dtau[r] += e.kin.moment_arm[i][r] * s.force_rate[i] * f0;
+                        ddtau[r] += e.kin.moment_arm[i][r] * e.derivative.force_rate[i] * f0;
+                    }
+                }
+            }
+            let f = arm::solve2(jt, e.torque);
+            let df = arm::solve2(jt, dtau);
+            let ddf = arm::solve2(jt, ddtau);
+            for r in 0..2 {
+                o.hand_force[r] = f[r] + self.inputs.hand_force[r];
+                o.hand_force_derivative[r] = df[r] + self.rates.hand_force[r];
+                o.hand_force_second_derivative[r] = ddf[r];
+            }
+        }
+        o
+    }
+}
+
+/// Why a serialized state was refused.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DecodeError {
+    BadMagic,
+    UnsupportedVersion(u32),
+    Truncated { needed: usize, available: usize },
+    Invalid(String),
+}
+
+impl std::fmt::Display for DecodeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DecodeError::BadMagic => write!(f, "not a lambda-arm state (bad magic bytes)"),
+            DecodeError::UnsupportedVersion(v) => write!(f, "unsupported state format version {v}"),
+            DecodeError::Truncated { needed, available } => {
+                write!(
+                    f,
+                    "state is truncated: needed {needed} bytes, {available} available"
+                )
+            }
+            DecodeError::Invalid(why) => write!(f, "invalid state: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for DecodeError {}
+
+const MAGIC: &[u8; 8] = b"LARMSTAT";
+const FORMAT_VERSION: u32 = 1;
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], DecodeError> {
+        if self.pos + n > self.bytes.len() {
+            return Err(DecodeError::Truncated {
+                needed: self.pos + n,
+                available: self.bytes.len(),
+            });
+        }
+        let s = &self.bytes[self.pos..self.pos + n];
+        self.pos += n;
+        Ok(s)
+    }
+    fn u32(&mut self) -> Result<u32, DecodeError> {
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
+    }
+    fn f64(&mut self) -> Result<f64, DecodeError> {
+        Ok(f64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+    fn array<const K: usize>(&mut self) -> Result<[f64; K], DecodeError> {
+        let mut a = [0.0; K];
+        for v in &mut a {
+            *v = self.f64()?;
+        }
+        Ok(a)
+    }
+}
+
+fn put(out: &mut Vec<u8>, values: &[f64]) {
+    for v in values {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+}
+
+impl Simulator {
+    /// Appends the complete simulator (parameters, time, inputs, state, delay
+    /// history) to `out` in a self-describing little-endian format. Restoring
+    /// it and continuing gives bit-identical results.
+    pub fn serialize(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        let params = crate::variables::parameter_values(&self.params);
+        out.extend_from_slice(&(params.len() as u32).to_le_bytes());
+        put(out, &params);
+        put(out, &[self.time]);
+        put(out, &self.inputs.lambda);
+        put(out, &self.inputs.hand_force);
+        put(out, &self.rates.lambda);
+        put(out, &self.rates.hand_force);
+        let s = &self.state;
+        put(out, &s.q);
+        put(out, &s.qd);
+        put(out, &s.force);
+        put(out, &s.force_rate);
+        put(out, &self.equilibrium_lambda);
+        out.extend_from_slice(&(self.history.len() as u32).to_le_bytes());
+        for h in &self.history {
+            put(out, &[h.time]);
+            put(out, &h.length);
+            put(out, &h.velocity);
+        }
+    }
+
+    /// Reads a simulator written by [`Simulator::serialize`]; returns it and
+    /// the number of bytes used.
+    pub fn deserialize(bytes: &[u8]) -> Result<(Simulator, usize), DecodeError> {
+        let mut r = Reader { bytes, pos: 0 };
+        if r.take(MAGIC.len())? != MAGIC {
+            return Err(DecodeError::BadMagic);
+        }
+        let version = r.u32()?;
+        if version != FORMAT_VERSION {
+            return Err(DecodeError::UnsupportedVersion(version));
+        }
+        let n = r.u32()? as usize;
+        let expected = crate::variables::parameter_values(&Parameters::default()).len();
+        if n != expected {
+            return Err(DecodeError::Invalid(format!(
+                "{n} parameters, expected {expected}"
+            )));
+        }
+        let mut values = Vec::with_capacity(n);
+        for _ in 0..n {
+            values.push(r.f64()?);
+        }
+        let params = crate::variables::parameters_from_values(&values);
+        params
+            .validate()
+            .map_err(|e| DecodeError::Invalid(e.to_string()))?;
+        let time = r.f64()?;
+        let inputs = Inputs {
+            lambda: r.array()?,
+            hand_force: r.array()?,
+        };
+        let rates = InputRates {
+            lambda: r.array()?,
+            hand_force: r.array()?,
+        };
+        let state = State {
+            q: r.array()?,
+            qd: r.array()?,
+            force: r.array()?,
+            force_rate: r.array()?,
+        };
+        let equilibrium_lambda = r.array()?;
+        let count = r.u32()? as usize;
+        if count == 0 || count > bytes.len() {
+            return Err(DecodeError::Invalid(format!(
+                "delay history of {count} samples"
+            )));
+        }
+        let mut history = VecDeque::with_capacity(count);
+        for _ in 0..count {
+            history.push_back(Sample {
+                time: r.f64()?,
+                length: r.array()?,
+                velocity: r.array()?,
+            });
+        }
+        if !time.is_finite() || !state.is_finite() {
+            return Err(DecodeError::Invalid("non-finite time or state".into()));
+        }
+        let sim = Simulator {
+            paths: MusclePaths::new(&params),
+            params,
+            time,
+            inputs,
+            rates,
+            state,
+            history,
+            equilibrium_lambda,
+        };
+        Ok((sim, r.pos))
+    }
+}

@@ -1,0 +1,895 @@
+//! The one table of FMI variables. modelDescription.xml, the value references,
+//! the start values and the variable documentation are all generated from it,
+//! and the FMI layer reads and writes values through it.
+
+use std::sync::OnceLock;
+
+use crate::model::params::{JointPath, Parameters, JOINT_NAMES, MUSCLE_COUNT, MUSCLE_NAMES};
+use crate::model::sim::{Inputs, Outputs};
+use crate::model::statics;
+
+/// An SI unit as FMI UnitDefinitions describe it (exponents of base units).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Unit {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub rad: i32,
+}
+
+const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> Unit {
+    Unit {
+        name,
+        kg,
+        m,
+        s,
+        rad,
+    }
+}
+
+pub const M: Unit = unit("m", 0, 1, 0, 0);
+pub const M_PER_S: Unit = unit("m/s", 0, 1, -1, 0);
+pub const M_PER_S2: Unit = unit("m/s2", 0, 1, -2, 0);
+pub const RAD: Unit = unit("rad", 0, 0, 0, 1);
+pub const RAD_PER_S: Unit = unit("rad/s", 0, 0, -1, 1);
+pub const RAD_PER_S2: Unit = unit("rad/s2", 0, 0, -2, 1);
+pub const S: Unit = unit("s", 0, 0, 1, 0);
+pub const KG: Unit = unit("kg", 1, 0, 0, 0);
+pub const KG_M2: Unit = unit("kg.m2", 1, 2, 0, 0);
+pub const N: Unit = unit("N", 1, 1, -2, 0);
+pub const N_PER_S: Unit = unit("N/s", 1, 1, -3, 0);
+pub const N_PER_S2: Unit = unit("N/s2", 1, 1, -4, 0);
+pub const N_PER_M: Unit = unit("N/m", 1, 0, -2, 0);
+pub const N_M: Unit = unit("N.m", 1, 2, -2, 0);
+pub const N_M_S_PER_RAD: Unit = unit("N.m.s/rad", 1, 2, -1, -1);
+pub const PER_M: Unit = unit("1/m", 0, -1, 0, 0);
+pub const ONE: Unit = unit("1", 0, 0, 0, 0);
+
+/// Every unit the table uses, for UnitDefinitions.
+pub const UNITS: [Unit; 17] = [
+    M,
+    M_PER_S,
+    M_PER_S2,
+    RAD,
+    RAD_PER_S,
+    RAD_PER_S2,
+    S,
+    KG,
+    KG_M2,
+    N,
+    N_PER_S,
+    N_PER_S2,
+    N_PER_M,
+    N_M,
+    N_M_S_PER_RAD,
+    PER_M,
+    ONE,
+];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Independent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    /// No `initial` attribute (inputs, the independent variable).
+    None,
+    Exact,
+    Calculated,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Boolean,
+}
+
+/// Segment fields.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SegmentField {
+    Length,
+    Mass,
+    ComDistance,
+    Inertia,
+}
+
+/// What a variable reads or writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    Time,
+    Segment(usize, SegmentField),
+    Rho(usize),
+    PassiveStiffness(usize),
+    RestLength(usize),
+    PathOrigin(usize, usize),
+    PathInsertion(usize, usize),
+    PathOriginAngle(usize, usize),
+    PathRadius(usize, usize),
+    LawC,
+    LawMu,
+    ReflexDelay,
+    ForceTimeConstant,
+    ForceVelocity(usize),
+    JointViscosity(usize),
+    ReferencePosture(usize),
+    InitialAngle(usize),
+    InitialVelocity(usize),
+    Cocontraction,
+    Isometric,
+    IsometricHand(usize),
+    IntegrationStep,
+    EquilibriumLambda(usize),
+    Lambda(usize),
+    ExternalForce(usize),
+    Angle(usize),
+    AngularVelocity(usize),
+    AngularAcceleration(usize),
+    Torque(usize),
+    Hand(usize),
+    HandVelocity(usize),
+    HandAcceleration(usize),
+    HandForce(usize),
+    HandForceDerivative(usize),
+    HandForceSecondDerivative(usize),
+    MuscleLength(usize),
+    MuscleVelocity(usize),
+    MuscleActivation(usize),
+    MuscleForce(usize),
+}
+
+/// One FMI variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub var_type: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Initial,
+    pub unit: Option<Unit>,
+    pub description: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Start value (Booleans as 0/1); `None` where FMI forbids one.
+    pub start: Option<f64>,
+    pub field: Field,
+}
+
+impl Variable {
+    /// Whether `value` lies in the declared range.
+    pub fn in_range(&self, value: f64) -> bool {
+        value.is_finite()
+            && self.min.is_none_or(|m| value >= m)
+            && self.max.is_none_or(|m| value <= m)
+    }
+}
+
+const XY: [&str; 2] = ["x", "y"];
+
+struct Builder {
+    vars: Vec<Variable>,
+    next_real: u32,
+    next_bool: u32,
+    defaults: Parameters,
+}
+
+impl Builder {
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        name: String,
+        var_type: VarType,
+        causality: Causality,
+        unit: Option<Unit>,
+        range: (Option<f64>, Option<f64>),
+        description: String,
+        field: Field,
+    ) {
+        let (variability, initial) = match causality {
+            Causality::Parameter => (Variability::Fixed, Initial::Exact),
+            Causality::CalculatedParameter => (Variability::Fixed, Initial::Calculated),
+            Causality::Input => (Variability::Continuous, Initial::None),
+            Causality::Output => (Variability::Continuous, Initial::Calculated),
+            Causality::Independent => (Variability::Continuous, Initial::None),
+        };
+        let start = match causality {
+            Causality::Parameter => parameter_value(&self.defaults, field),
+            Causality::Input => Some(default_input(&self.defaults, field)),
+            _ => None,
+        };
+        let vr = match var_type {
+            VarType::Real => {
+                self.next_real += 1;
+                self.next_real - 1
+            }
+            VarType::Boolean => {
+                self.next_bool += 1;
+                self.next_bool - 1
+            }
+        };
+        self.vars.push(Variable {
+            name,
+            value_reference: vr,
+            var_type,
+            causality,
+            variability,
+            initial,
+            unit,
+            description,
+            min: range.0,
+            max: range.1,
+            start,
+            field,
+        });
+    }
+
+    fn real(
+        &mut self,
+        name: String,
+        c: Causality,
+        u: Unit,
+        range: (Option<f64>, Option<f64>),
+        d: String,
+        f: Field,
+    ) {
+        self.push(name, VarType::Real, c, Some(u), range, d, f);
+    }
+}
+
+const POSITIVE: (Option<f64>, Option<f64>) = (Some(1e-12), None);
+const NONNEG: (Option<f64>, Option<f64>) = (Some(0.0), None);
+const FREE: (Option<f64>, Option<f64>) = (None, None);
+
+fn default_input(defaults: &Parameters, field: Field) -> f64 {
+    match field {
+        Field::Lambda(i) => default_equilibrium_lambda(defaults)[i],
+        _ => 0.0,
+    }
+}
+
+fn default_equilibrium_lambda(p: &Parameters) -> [f64; MUSCLE_COUNT] {
+    statics::equilibrium_lambda(p, p.initial_angles)
+        .expect("the default posture has an equilibrium λ set")
+}
+
+fn build() -> Vec<Variable> {
+    use Causality::*;
+    let mut b = Builder {
+        vars: Vec::new(),
+        next_real: 0,
+        next_bool: 0,
+        defaults: Parameters::default(),
+    };
+    b.push(
+        "time".into(),
+        VarType::Real,
+        Independent,
+        Some(S),
+        FREE,
+        "Simulation time".into(),
+        Field::Time,
+    );
+
+    // Inputs.
+    for (i, m) in MUSCLE_NAMES.iter().enumerate() {
+        b.real(
+            format!("{m}.lambda"),
+            Input,
+            M,
+            (Some(0.0), Some(1.0)),
+            format!("Central threshold length λ of the {m} (start: holds the default posture)"),
+            Field::Lambda(i),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.external_force.{c}"),
+            Input,
+            N,
+            (Some(-1.0e4), Some(1.0e4)),
+            format!("External force on the hand, {c} component"),
+            Field::ExternalForce(k),
+        );
+    }
+
+    // Outputs.
+    for (j, jn) in JOINT_NAMES.iter().enumerate() {
+        let what = if j == 0 {
+            "from the +x axis"
+        } else {
+            "relative to the upper arm, flexion > 0"
+        };
+        b.real(
+            format!("{jn}.angle"),
+            Output,
+            RAD,
+            FREE,
+            format!("{jn} angle, {what}"),
+            Field::Angle(j),
+        );
+        b.real(
+            format!("{jn}.velocity"),
+            Output,
+            RAD_PER_S,
+            FREE,
+            format!("{jn} angular velocity"),
+            Field::AngularVelocity(j),
+        );
+        b.real(
+            format!("{jn}.acceleration"),
+            Output,
+            RAD_PER_S2,
+            FREE,
+            format!("{jn} angular acceleration, from the state derivative"),
+            Field::AngularAcceleration(j),
+        );
+        b.real(
+            format!("{jn}.torque"),
+            Output,
+            N_M,
+            FREE,
+            format!("Net muscle torque at the {jn}"),
+            Field::Torque(j),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.{c}"),
+            Output,
+            M,
+            FREE,
+            format!("Hand position, {c}"),
+            Field::Hand(k),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.velocity.{c}"),
+            Output,
+            M_PER_S,
+            FREE,
+            format!("Hand velocity, {c} (exact, from the state)"),
+            Field::HandVelocity(k),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.acceleration.{c}"),
+            Output,
+            M_PER_S2,
+            FREE,
+            format!("Hand acceleration, {c} (exact, from the state derivative)"),
+            Field::HandAcceleration(k),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.force.{c}"),
+            Output,
+            N,
+            FREE,
+            format!(
+                "Force the hand exerts on the isometric constraint, {c} (0 when the hand is free)"
+            ),
+            Field::HandForce(k),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.force_derivative.{c}"),
+            Output,
+            N_PER_S,
+            FREE,
+            format!("Time derivative of the isometric hand force, {c} (exact)"),
+            Field::HandForceDerivative(k),
+        );
+    }
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("hand.force_second_derivative.{c}"),
+            Output,
+            N_PER_S2,
+            FREE,
+            format!("Second time derivative of the isometric hand force, {c} (exact)"),
+            Field::HandForceSecondDerivative(k),
+        );
+    }
+    for (i, m) in MUSCLE_NAMES.iter().enumerate() {
+        b.real(
+            format!("{m}.length"),
+            Output,
+            M,
+            FREE,
+            format!("Length of the {m}"),
+            Field::MuscleLength(i),
+        );
+        b.real(
+            format!("{m}.velocity"),
+            Output,
+            M_PER_S,
+            FREE,
+            format!("Lengthening velocity of the {m} (lengthening > 0)"),
+            Field::MuscleVelocity(i),
+        );
+        b.real(
+            format!("{m}.activation"),
+            Output,
+            M,
+            FREE,
+            format!("Activation A = [l(t-d) - lambda + mu dl/dt(t-d)]+ of the {m}"),
+            Field::MuscleActivation(i),
+        );
+        b.real(
+            format!("{m}.force"),
+            Output,
+            N,
+            FREE,
+            format!("Total force of the {m} (active + passive, never negative)"),
+            Field::MuscleForce(i),
+        );
+    }
+
+    // Calculated parameters.
+    for (i, m) in MUSCLE_NAMES.iter().enumerate() {
+        b.real(
+            format!("{m}.equilibrium_lambda"),
+            CalculatedParameter,
+            M,
+            FREE,
+            format!("λ of the {m} in the set that holds the initial posture at rest with the chosen co-contraction"),
+            Field::EquilibriumLambda(i),
+        );
+    }
+
+    // Parameters: segments.
+    for (s, sn) in ["upper_arm", "forearm"].iter().enumerate() {
+        let src = "[chosen: Gribble's two-joint arm code]";
+        b.real(
+            format!("{sn}.length"),
+            Parameter,
+            M,
+            POSITIVE,
+            format!("Length of the {sn} {src}"),
+            Field::Segment(s, SegmentField::Length),
+        );
+        b.real(
+            format!("{sn}.mass"),
+            Parameter,
+            KG,
+            POSITIVE,
+            format!("Mass of the {sn} {src}"),
+            Field::Segment(s, SegmentField::Mass),
+        );
+        b.real(
+            format!("{sn}.com_distance"),
+            Parameter,
+            M,
+            NONNEG,
+            format!("Distance of the {sn}'s centre of mass from its proximal joint {src}"),
+            Field::Segment(s, SegmentField::ComDistance),
+        );
+        b.real(
+            format!("{sn}.inertia"),
+            Parameter,
+            KG_M2,
+            POSITIVE,
+            format!("Moment of inertia of the {sn} about its centre of mass {src}"),
+            Field::Segment(s, SegmentField::Inertia),
+        );
+    }
+    // Muscles.
+    for (i, m) in MUSCLE_NAMES.iter().enumerate() {
+        b.real(
+            format!("{m}.rho"),
+            Parameter,
+            N,
+            NONNEG,
+            format!("Force scale ρ of the {m} [paper]"),
+            Field::Rho(i),
+        );
+        b.real(
+            format!("{m}.passive_stiffness"),
+            Parameter,
+            N_PER_M,
+            NONNEG,
+            format!("Passive stiffness k of the {m} [paper]"),
+            Field::PassiveStiffness(i),
+        );
+        b.real(
+            format!("{m}.rest_length"),
+            Parameter,
+            M,
+            POSITIVE,
+            format!("Length of the {m} at the reference posture, also its passive slack length [chosen]"),
+            Field::RestLength(i),
+        );
+        for (j, jn) in JOINT_NAMES.iter().enumerate() {
+            match b.defaults.muscles[i].path[j] {
+                JointPath::None => {}
+                JointPath::Pulley { .. } => b.real(
+                    format!("{m}.{jn}.radius"),
+                    Parameter,
+                    M,
+                    POSITIVE,
+                    format!("Constant moment arm (pulley radius) of the {m} at the {jn} [paper]"),
+                    Field::PathRadius(i, j),
+                ),
+                JointPath::Straight { .. } => {
+                    b.real(
+                        format!("{m}.{jn}.origin_distance"),
+                        Parameter,
+                        M,
+                        POSITIVE,
+                        format!("Distance a of the {m}'s origin from the {jn} [chosen]"),
+                        Field::PathOrigin(i, j),
+                    );
+                    b.real(
+                        format!("{m}.{jn}.insertion_distance"),
+                        Parameter,
+                        M,
+                        POSITIVE,
+                        format!("Distance b of the {m}'s insertion from the {jn} [chosen]"),
+                        Field::PathInsertion(i, j),
+                    );
+                    b.real(
+                        format!("{m}.{jn}.origin_angle"),
+                        Parameter,
+                        RAD,
+                        (Some(0.0), Some(2.0 * std::f64::consts::PI)),
+                        format!(
+                            "Direction of the {m}'s origin at the {jn}: the interior angle is origin_angle − q [chosen]"
+                        ),
+                        Field::PathOriginAngle(i, j),
+                    );
+                }
+            }
+        }
+    }
+    // The shared muscle law.
+    b.real(
+        "muscle.c".into(),
+        Parameter,
+        PER_M,
+        POSITIVE,
+        "Exponential shape c of the force law (0.112 /mm) [paper]".into(),
+        Field::LawC,
+    );
+    b.real(
+        "muscle.mu".into(),
+        Parameter,
+        S,
+        NONNEG,
+        "Velocity sensitivity μ of the reflex [paper]".into(),
+        Field::LawMu,
+    );
+    b.real(
+        "muscle.reflex_delay".into(),
+        Parameter,
+        S,
+        (Some(0.0), Some(1.0)),
+        "Reflex delay d of length and velocity feedback [paper]; 0 or at least integration.step"
+            .into(),
+        Field::ReflexDelay,
+    );
+    b.real(
+        "muscle.force_time_constant".into(),
+        Parameter,
+        S,
+        POSITIVE,
+        "Time constant of the critically damped force development filter [paper]".into(),
+        Field::ForceTimeConstant,
+    );
+    let fv_units = [ONE, ONE, ONE, S, S];
+    for k in 0..5 {
+        b.real(
+            format!("muscle.force_velocity.f{}", k + 1),
+            Parameter,
+            fv_units[k],
+            FREE,
+            "Force-velocity f(v) = f1 + f2 atan(f3 + f4 v) + f5 v, v = (dl/dt)/rest_length [chosen]".into(),
+            Field::ForceVelocity(k),
+        );
+    }
+    for (j, jn) in JOINT_NAMES.iter().enumerate() {
+        b.real(
+            format!("{jn}.viscosity"),
+            Parameter,
+            N_M_S_PER_RAD,
+            NONNEG,
+            format!("Passive tissue viscosity at the {jn} [chosen]"),
+            Field::JointViscosity(j),
+        );
+    }
+    for (j, jn) in JOINT_NAMES.iter().enumerate() {
+        b.real(
+            format!("reference_posture.{jn}"),
+            Parameter,
+            RAD,
+            FREE,
+            format!("{jn} angle at which muscles have their rest lengths [chosen]"),
+            Field::ReferencePosture(j),
+        );
+    }
+    for (j, jn) in JOINT_NAMES.iter().enumerate() {
+        let range = if j == 0 {
+            crate::model::params::SHOULDER_RANGE
+        } else {
+            crate::model::params::ELBOW_RANGE
+        };
+        b.real(
+            format!("initial.{jn}.angle"),
+            Parameter,
+            RAD,
+            (Some(range.0), Some(range.1)),
+            format!("Initial {jn} angle (ignored in isometric mode)"),
+            Field::InitialAngle(j),
+        );
+        b.real(
+            format!("initial.{jn}.velocity"),
+            Parameter,
+            RAD_PER_S,
+            (Some(-100.0), Some(100.0)),
+            format!("Initial {jn} angular velocity"),
+            Field::InitialVelocity(j),
+        );
+    }
+    b.real(
+        "cocontraction".into(),
+        Parameter,
+        M,
+        (Some(0.0), Some(0.1)),
+        "Co-contraction of the initial λ set: activation each muscle would have with λ = length − cocontraction [chosen]".into(),
+        Field::Cocontraction,
+    );
+    b.push(
+        "isometric".into(),
+        VarType::Boolean,
+        Parameter,
+        None,
+        FREE,
+        "Isometric mode: the hand is held at isometric.hand.x/y".into(),
+        Field::Isometric,
+    );
+    for (k, c) in XY.iter().enumerate() {
+        b.real(
+            format!("isometric.hand.{c}"),
+            Parameter,
+            M,
+            (Some(-1.0), Some(1.0)),
+            format!("Held hand position in isometric mode, {c}"),
+            Field::IsometricHand(k),
+        );
+    }
+    b.real(
+        "integration.step".into(),
+        Parameter,
+        S,
+        (Some(1e-6), Some(0.01)),
+        "Fixed internal integration step (RK4); doStep sub-steps with steps no longer than this"
+            .into(),
+        Field::IntegrationStep,
+    );
+    b.vars
+}
+
+/// The table, built once.
+pub fn table() -> &'static [Variable] {
+    static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
+    TABLE.get_or_init(build)
+}
+
+/// Looks a variable up by type and value reference.
+pub fn find(var_type: VarType, vr: u32) -> Option<&'static Variable> {
+    table()
+        .iter()
+        .find(|v| v.var_type == var_type && v.value_reference == vr)
+}
+
+/// Looks a variable up by name.
+pub fn by_name(name: &str) -> Option<&'static Variable> {
+    table().iter().find(|v| v.name == name)
+}
+
+fn segment(p: &Parameters, s: usize) -> &crate::model::params::Segment {
+    if s == 0 {
+        &p.upper_arm
+    } else {
+        &p.forearm
+    }
+}
+
+/// The value of a parameter field (Booleans as 0/1); `None` for other fields
+/// or a path field that does not apply to the muscle.
+pub fn parameter_value(p: &Parameters, field: Field) -> Option<f64> {
+    use SegmentField::*;
+    Some(match field {
+        Field::Segment(s, f) => {
+            let seg = segment(p, s);
+            match f {
+                Length => seg.length,
+                Mass => seg.mass,
+                ComDistance => seg.com_distance,
+                Inertia => seg.inertia,
+            }
+        }
+        Field::Rho(i) => p.muscles[i].rho,
+        Field::PassiveStiffness(i) => p.muscles[i].passive_stiffness,
+        Field::RestLength(i) => p.muscles[i].rest_length,
+        Field::PathOrigin(i, j) => match p.muscles[i].path[j] {
+            JointPath::Straight { origin, .. } => origin,
+            _ => return None,
+        },
+        Field::PathInsertion(i, j) => match p.muscles[i].path[j] {
+            JointPath::Straight { insertion, .. } => insertion,
+            _ => return None,
+        },
+        Field::PathOriginAngle(i, j) => match p.muscles[i].path[j] {
+            JointPath::Straight { origin_angle, .. } => origin_angle,
+            _ => return None,
+        },
+        Field::PathRadius(i, j) => match p.muscles[i].path[j] {
+            JointPath::Pulley { radius } => radius,
+            _ => return None,
+        },
+        Field::LawC => p.law.c,
+        Field::LawMu => p.law.mu,
+        Field::ReflexDelay => p.law.reflex_delay,
+        Field::ForceTimeConstant => p.law.force_time_constant,
+        Field::ForceVelocity(k) => p.law.force_velocity[k],
+        Field::JointViscosity(j) => p.joint_viscosity[j],
+        Field::ReferencePosture(j) => p.reference_posture[j],
+        Field::InitialAngle(j) => p.initial_angles[j],
+        Field::InitialVelocity(j) => p.initial_velocities[j],
+        Field::Cocontraction => p.cocontraction,
+        Field::Isometric => p.isometric.enabled as u8 as f64,
+        Field::IsometricHand(k) => p.isometric.hand[k],
+        Field::IntegrationStep => p.integration_step,
+        _ => return None,
+    })
+}
+
+/// Writes a parameter field. Returns `false` for fields that are not
+/// parameters of this muscle layout.
+pub fn set_parameter(p: &mut Parameters, field: Field, v: f64) -> bool {
+    use SegmentField::*;
+    let slot: &mut f64 = match field {
+        Field::Segment(s, f) => {
+            let seg = if s == 0 {
+                &mut p.upper_arm
+            } else {
+                &mut p.forearm
+            };
+            match f {
+                Length => &mut seg.length,
+                Mass => &mut seg.mass,
+                ComDistance => &mut seg.com_distance,
+                Inertia => &mut seg.inertia,
+            }
+        }
+        Field::Rho(i) => &mut p.muscles[i].rho,
+        Field::PassiveStiffness(i) => &mut p.muscles[i].passive_stiffness,
+        Field::RestLength(i) => &mut p.muscles[i].rest_length,
+        Field::PathOrigin(i, j) => match &mut p.muscles[i].path[j] {
+            JointPath::Straight { origin, .. } => origin,
+            _ => return false,
+        },
+        Field::PathInsertion(i, j) => match &mut p.muscles[i].path[j] {
+            JointPath::Straight { insertion, .. } => insertion,
+            _ => return false,
+        },
+        Field::PathOriginAngle(i, j) => match &mut p.muscles[i].path[j] {
+            JointPath::Straight { origin_angle, .. } => origin_angle,
+            _ => return false,
+        },
+        Field::PathRadius(i, j) => match &mut p.muscles[i].path[j] {
+            JointPath::Pulley { radius } => radius,
+            _ => return false,
+        },
+        Field::LawC => &mut p.law.c,
+        Field::LawMu => &mut p.law.mu,
+        Field::ReflexDelay => &mut p.law.reflex_delay,
+        Field::ForceTimeConstant => &mut p.law.force_time_constant,
+        Field::ForceVelocity(k) => &mut p.law.force_velocity[k],
+        Field::JointViscosity(j) => &mut p.joint_viscosity[j],
+        Field::ReferencePosture(j) => &mut p.reference_posture[j],
+        Field::InitialAngle(j) => &mut p.initial_angles[j],
+        Field::InitialVelocity(j) => &mut p.initial_velocities[j],
+        Field::Cocontraction => &mut p.cocontraction,
+        Field::Isometric => {
+            p.isometric.enabled = v != 0.0;
+            return true;
+        }
+        Field::IsometricHand(k) => &mut p.isometric.hand[k],
+        Field::IntegrationStep => &mut p.integration_step,
+        _ => return false,
+    };
+    *slot = v;
+    true
+}
+
+/// The value of an input field.
+pub fn input_value(u: &Inputs, field: Field) -> Option<f64> {
+    match field {
+        Field::Lambda(i) => Some(u.lambda[i]),
+        Field::ExternalForce(k) => Some(u.hand_force[k]),
+        _ => None,
+    }
+}
+
+/// Writes an input field; `false` if the field is not an input.
+pub fn set_input(u: &mut Inputs, field: Field, v: f64) -> bool {
+    match field {
+        Field::Lambda(i) => u.lambda[i] = v,
+        Field::ExternalForce(k) => u.hand_force[k] = v,
+        _ => return false,
+    }
+    true
+}
+
+/// The value of an output field.
+pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
+    Some(match field {
+        Field::Angle(j) => o.angle[j],
+        Field::AngularVelocity(j) => o.angular_velocity[j],
+        Field::AngularAcceleration(j) => o.angular_acceleration[j],
+        Field::Torque(j) => o.torque[j],
+        Field::Hand(k) => o.hand[k],
+        Field::HandVelocity(k) => o.hand_velocity[k],
+        Field::HandAcceleration(k) => o.hand_acceleration[k],
+        Field::HandForce(k) => o.hand_force[k],
+        Field::HandForceDerivative(k) => o.hand_force_derivative[k],
+        Field::HandForceSecondDerivative(k) => o.hand_force_second_derivative[k],
+        Field::MuscleLength(i) => o.muscle_length[i],
+        Field::MuscleVelocity(i) => o.muscle_velocity[i],
+        Field::MuscleActivation(i) => o.muscle_activation[i],
+        Field::MuscleForce(i) => o.muscle_force[i],
+        _ => return None,
+    })
+}
+
+/// The default inputs: the equilibrium λ set of the default posture, no
+/// external force. These are the inputs' start values.
+pub fn default_inputs() -> Inputs {
+    let mut u = Inputs {
+        lambda: [0.0; MUSCLE_COUNT],
+        hand_force: [0.0; 2],
+    };
+    for v in table().iter().filter(|v| v.causality == Causality::Input) {
+        set_input(&mut u, v.field, v.start.unwrap_or(0.0));
+    }
+    u
+}
+
+/// All parameter values in table order (for serialization).
+pub fn parameter_values(p: &Parameters) -> Vec<f64> {
+    table()
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .map(|v| parameter_value(p, v.field).expect("table parameters have values"))
+        .collect()
+}
+
+/// The inverse of [`parameter_values`].
+pub fn parameters_from_values(values: &[f64]) -> Parameters {
+    let mut p = Parameters::default();
+    for (v, x) in table()
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .zip(values)
+    {
+        set_parameter(&mut p, v.field, *x);
+    }
+    p
+}
