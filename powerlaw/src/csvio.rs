@@ -88,8 +88,21 @@ pub fn read_csv(path: &Path, cols: &Columns) -> Result<Trajectory, Error> {
     parse_csv(std::io::BufReader::new(file), cols)
 }
 
-fn csv_error(e: csv::Error) -> Error {
-    let line = e.position().map(|p| p.line());
+/// The 1-based line on which a record starts. The csv crate reports the
+/// position where the previous record ended, before any empty lines it
+/// skipped, so the newlines between there and the record are added.
+fn record_line(data: &[u8], pos: &csv::Position) -> u64 {
+    let start = (pos.byte() as usize).min(data.len());
+    let skipped = data[start..]
+        .iter()
+        .take_while(|b| **b == b'\n' || **b == b'\r')
+        .filter(|b| **b == b'\n')
+        .count();
+    pos.line() + skipped as u64
+}
+
+fn csv_error(e: csv::Error, data: &[u8]) -> Error {
+    let line = e.position().map(|p| record_line(data, p));
     let message = match e.kind() {
         csv::ErrorKind::Utf8 { err, .. } => format!("invalid UTF-8 in field {}", err.field() + 1),
         _ => e.to_string(),
@@ -97,14 +110,30 @@ fn csv_error(e: csv::Error) -> Error {
     Error::Csv { line, message }
 }
 
+/// A field that had blanks around its quotes reaches us still quoted
+/// (the CSV rules only unquote at the very start of a field): unquote it.
+fn unquote(s: &str) -> String {
+    match s.strip_prefix('"').and_then(|r| r.strip_suffix('"')) {
+        Some(inner) => inner.replace("\"\"", "\""),
+        None => s.to_string(),
+    }
+}
+
 /// Reads CSV text from any reader; see [`read_csv`].
-pub fn parse_csv<R: Read>(input: R, cols: &Columns) -> Result<Trajectory, Error> {
+pub fn parse_csv<R: Read>(mut input: R, cols: &Columns) -> Result<Trajectory, Error> {
+    let mut data = Vec::new();
+    input.read_to_end(&mut data).map_err(|e| Error::Csv {
+        line: None,
+        message: e.to_string(),
+    })?;
+    let data = &data[..];
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
         .trim(csv::Trim::All)
-        .from_reader(input);
+        .from_reader(data);
     let mut records = rdr.records();
+    let csv_error = |e| csv_error(e, data);
 
     let is_blank = |r: &csv::StringRecord| r.iter().all(|f| f.is_empty());
 
@@ -124,7 +153,7 @@ pub fn parse_csv<R: Read>(input: R, cols: &Columns) -> Result<Trajectory, Error>
                             } else {
                                 s
                             };
-                            s.trim().to_string()
+                            unquote(s.trim())
                         })
                         .collect();
                 }
@@ -201,7 +230,7 @@ pub fn parse_csv<R: Read>(input: R, cols: &Columns) -> Result<Trajectory, Error>
         if is_blank(&rec) {
             continue;
         }
-        let line = rec.position().map(|p| p.line()).unwrap_or(0);
+        let line = rec.position().map(|p| record_line(data, p)).unwrap_or(0);
         if rec.len() != header.len() {
             return Err(Error::RowLength {
                 line,
@@ -210,7 +239,8 @@ pub fn parse_csv<R: Read>(input: R, cols: &Columns) -> Result<Trajectory, Error>
             });
         }
         for (slot, &(idx, name)) in values.iter_mut().zip(&wanted) {
-            let field = &rec[idx];
+            let field = unquote(&rec[idx]);
+            let field = field.as_str();
             let v: f64 = field.parse().map_err(|_| Error::BadNumber {
                 line,
                 column: name.to_string(),
