@@ -110,6 +110,55 @@ fn csv_error(e: csv::Error, data: &[u8]) -> Error {
     Error::Csv { line, message }
 }
 
+fn is_blank(r: &csv::StringRecord) -> bool {
+    r.iter().all(|f| f.is_empty())
+}
+
+/// The header: the first record that is not blank (whitespace-only lines
+/// count as blank), names trimmed and unquoted, a UTF-8 BOM removed.
+fn read_header_record<I>(
+    records: &mut I,
+    csv_error: &dyn Fn(csv::Error) -> Error,
+) -> Result<Vec<String>, Error>
+where
+    I: Iterator<Item = csv::Result<csv::StringRecord>>,
+{
+    for r in records.by_ref() {
+        let r = r.map_err(csv_error)?;
+        if !is_blank(&r) {
+            return Ok(r
+                .iter()
+                .enumerate()
+                .map(|(i, s)| {
+                    let s = if i == 0 {
+                        s.trim_start_matches('\u{feff}')
+                    } else {
+                        s
+                    };
+                    unquote(s.trim())
+                })
+                .collect());
+        }
+    }
+    Err(Error::NoHeader)
+}
+
+/// The column names of a CSV file (its header row), e.g. to check names
+/// before reading.
+pub fn read_header(path: &Path) -> Result<Vec<String>, Error> {
+    let data = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let data = &data[..];
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(data);
+    read_header_record(&mut rdr.records(), &|e| csv_error(e, data))
+}
+
 /// A field that had blanks around its quotes reaches us still quoted
 /// (the CSV rules only unquote at the very start of a field): unquote it.
 fn unquote(s: &str) -> String {
@@ -133,33 +182,9 @@ pub fn parse_csv<R: Read>(mut input: R, cols: &Columns) -> Result<Trajectory, Er
         .trim(csv::Trim::All)
         .from_reader(data);
     let mut records = rdr.records();
-    let csv_error = |e| csv_error(e, data);
+    let csv_error = |e: csv::Error| csv_error(e, data);
 
-    let is_blank = |r: &csv::StringRecord| r.iter().all(|f| f.is_empty());
-
-    // Header: the first record that is not blank (whitespace-only lines count as blank).
-    let header: Vec<String> = loop {
-        match records.next() {
-            None => return Err(Error::NoHeader),
-            Some(r) => {
-                let r = r.map_err(csv_error)?;
-                if !is_blank(&r) {
-                    break r
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| {
-                            let s = if i == 0 {
-                                s.trim_start_matches('\u{feff}')
-                            } else {
-                                s
-                            };
-                            unquote(s.trim())
-                        })
-                        .collect();
-                }
-            }
-        }
-    };
+    let header = read_header_record(&mut records, &csv_error)?;
 
     let find = |name: &str| -> Result<Option<usize>, Error> {
         let mut hits = header.iter().enumerate().filter(|(_, h)| *h == name);

@@ -28,7 +28,7 @@ mod deriv;
 mod error;
 mod plot;
 
-pub use csvio::{parse_csv, read_csv, Columns};
+pub use csvio::{parse_csv, read_csv, read_header, Columns};
 pub use error::{Error, Location};
 pub use plot::plot_svg;
 

@@ -3,8 +3,8 @@
 
 use clap::Parser;
 use powerlaw::{
-    alpha_range, alpha_scan, analyse, best_by_rho, plot_svg, read_csv, Columns, Differentiation,
-    Error, Fit, Options,
+    alpha_range, alpha_scan, analyse, best_by_rho, plot_svg, read_csv, read_header, Columns,
+    Differentiation, Error, Fit, Options,
 };
 use serde::Serialize;
 use std::path::PathBuf;
@@ -28,16 +28,16 @@ struct Cli {
     #[arg(long, value_name = "COL")]
     y: Option<String>,
     /// Exact x velocity column [default: hand.velocity.x / hand.force_derivative.x, if present].
-    #[arg(long, value_name = "COL")]
+    #[arg(long, value_name = "COL", conflicts_with_all = ["numeric", "savgol"])]
     vx: Option<String>,
     /// Exact y velocity column [default: hand.velocity.y / hand.force_derivative.y, if present].
-    #[arg(long, value_name = "COL")]
+    #[arg(long, value_name = "COL", conflicts_with_all = ["numeric", "savgol"])]
     vy: Option<String>,
     /// Exact x acceleration column [default: hand.acceleration.x / hand.force_second_derivative.x].
-    #[arg(long, value_name = "COL")]
+    #[arg(long, value_name = "COL", conflicts_with_all = ["numeric", "savgol"])]
     ax: Option<String>,
     /// Exact y acceleration column [default: hand.acceleration.y / hand.force_second_derivative.y].
-    #[arg(long, value_name = "COL")]
+    #[arg(long, value_name = "COL", conflicts_with_all = ["numeric", "savgol"])]
     ay: Option<String>,
 
     /// Isometric data: hand force columns (N), no unit conversion.
@@ -183,7 +183,10 @@ fn options(cli: &Cli) -> Result<Options, Error> {
     })
 }
 
-fn columns(cli: &Cli) -> Columns {
+/// The columns to read, and the names that must be in the file: a derivative
+/// pair of which either axis was named on the command line. Default exact
+/// columns that were not named are used only if present.
+fn columns(cli: &Cli) -> (Columns, Vec<String>) {
     let mut cols = if cli.isometric {
         Columns::force()
     } else {
@@ -196,25 +199,25 @@ fn columns(cli: &Cli) -> Columns {
     if let Some(y) = &cli.y {
         cols.y = y.clone();
     }
-    let named = [&cli.vx, &cli.vy, &cli.ax, &cli.ay];
-    if named.iter().any(|c| c.is_some()) {
-        // Columns named on the command line must exist.
-        cols.require_exact = true;
-    }
-    for (slot, flag) in [
-        (&mut cols.vx, &cli.vx),
-        (&mut cols.vy, &cli.vy),
-        (&mut cols.ax, &cli.ax),
-        (&mut cols.ay, &cli.ay),
+    let mut required = Vec::new();
+    for ((a, b), (fa, fb)) in [
+        ((&mut cols.vx, &mut cols.vy), (&cli.vx, &cli.vy)),
+        ((&mut cols.ax, &mut cols.ay), (&cli.ax, &cli.ay)),
     ] {
-        if let Some(name) = flag {
-            *slot = Some(name.clone());
+        if let Some(name) = fa {
+            *a = Some(name.clone());
+        }
+        if let Some(name) = fb {
+            *b = Some(name.clone());
+        }
+        if fa.is_some() || fb.is_some() {
+            required.extend(a.iter().chain(b.iter()).cloned());
         }
     }
     if cli.numeric || cli.savgol.is_some() {
         cols = cols.without_exact();
     }
-    cols
+    (cols, required)
 }
 
 fn print_fit(f: &Fit) {
@@ -254,7 +257,17 @@ fn run(cli: &Cli) -> Result<(), Error> {
     if cli.isometric && (cli.alpha != 0.0 || cli.alpha_scan.is_some()) {
         eprintln!("powerlaw: warning: the paper fits isometric data with R, not R* (alpha = 0)");
     }
-    let traj = read_csv(&cli.file, &columns(cli))?;
+    let (cols, required) = columns(cli);
+    if !required.is_empty() {
+        let header = read_header(&cli.file)?;
+        if let Some(name) = required.iter().find(|n| !header.contains(n)) {
+            return Err(Error::MissingColumn {
+                column: name.clone(),
+                available: header,
+            });
+        }
+    }
+    let traj = read_csv(&cli.file, &cols)?;
     let input = cli.file.display().to_string();
     let analysis = analyse(&traj, &opts)?;
 
