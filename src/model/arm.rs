@@ -57,22 +57,87 @@ pub fn inverse_kinematics(p: &Parameters, hand: [f64; 2]) -> Option<[f64; 2]> {
     Some([q1, q2])
 }
 
-/// Length contributed by one joint's path at angle `q`, and its derivative
-/// with respect to `q`.
-fn path_length(path: &JointPath, q: f64) -> (f64, f64) {
-    match *path {
-        JointPath::None => (0.0, 0.0),
-        JointPath::Pulley { radius } => (radius * q, radius),
-        JointPath::Straight {
-            origin: a,
-            insertion: b,
-            origin_angle,
-        } => {
-            let phi = origin_angle - q;
-            let (s, c) = phi.sin_cos();
-            let l = (a * a + b * b - 2.0 * a * b * c).sqrt();
-            // dl/dq = dl/dφ · dφ/dq = (ab sin φ / l) · (−1)
-            (l, -a * b * s / l)
+/// sin and cos of the joint angles, worked out once per evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trig {
+    pub sin: [f64; 2],
+    pub cos: [f64; 2],
+    /// sin and cos of q1 + q2.
+    pub sin12: f64,
+    pub cos12: f64,
+}
+
+impl Trig {
+    pub fn new(q: [f64; 2]) -> Trig {
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        Trig {
+            sin: [s1, s2],
+            cos: [c1, c2],
+            sin12: s1 * c2 + c1 * s2,
+            cos12: c1 * c2 - s1 * s2,
+        }
+    }
+}
+
+/// One joint's path with its constants worked out once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum PathConstants {
+    None,
+    Pulley {
+        radius: f64,
+    },
+    Straight {
+        sum_sq: f64,
+        two_ab: f64,
+        ab: f64,
+        sin_origin: f64,
+        cos_origin: f64,
+    },
+}
+
+impl PathConstants {
+    fn new(path: &JointPath) -> PathConstants {
+        match *path {
+            JointPath::None => PathConstants::None,
+            JointPath::Pulley { radius } => PathConstants::Pulley { radius },
+            JointPath::Straight {
+                origin: a,
+                insertion: b,
+                origin_angle,
+            } => {
+                let (so, co) = origin_angle.sin_cos();
+                PathConstants::Straight {
+                    sum_sq: a * a + b * b,
+                    two_ab: 2.0 * a * b,
+                    ab: a * b,
+                    sin_origin: so,
+                    cos_origin: co,
+                }
+            }
+        }
+    }
+
+    /// Length contributed at angle q (given its sin and cos) and dl/dq.
+    #[inline]
+    fn length(&self, q: f64, sin_q: f64, cos_q: f64) -> (f64, f64) {
+        match *self {
+            PathConstants::None => (0.0, 0.0),
+            PathConstants::Pulley { radius } => (radius * q, radius),
+            PathConstants::Straight {
+                sum_sq,
+                two_ab,
+                ab,
+                sin_origin,
+                cos_origin,
+            } => {
+                // Interior angle φ = origin_angle − q.
+                let sin_phi = sin_origin * cos_q - cos_origin * sin_q;
+                let cos_phi = cos_origin * cos_q + sin_origin * sin_q;
+                let l = (sum_sq - two_ab * cos_phi).sqrt();
+                // dl/dq = dl/dφ · dφ/dq = (ab sin φ / l) · (−1)
+                (l, -ab * sin_phi / l)
+            }
         }
     }
 }
@@ -83,8 +148,11 @@ pub fn muscle_length(p: &Parameters, m: &Muscle, q: [f64; 2]) -> (f64, [f64; 2])
     let mut length = m.rest_length;
     let mut arms = [0.0; 2];
     for j in [SHOULDER, ELBOW] {
-        let (l, dl) = path_length(&m.path[j], q[j]);
-        let (l_ref, _) = path_length(&m.path[j], p.reference_posture[j]);
+        let path = PathConstants::new(&m.path[j]);
+        let (s, c) = q[j].sin_cos();
+        let (l, dl) = path.length(q[j], s, c);
+        let r = p.reference_posture[j];
+        let (l_ref, _) = path.length(r, r.sin(), r.cos());
         length += l - l_ref;
         arms[j] = -dl;
     }
@@ -100,34 +168,41 @@ pub struct MuscleKinematics {
     pub moment_arm: [[f64; 2]; MUSCLE_COUNT],
 }
 
-/// The muscle paths with the reference-posture offsets worked out once, for
-/// the integrator's inner loop.
+/// The muscle paths with their constants and reference-posture offsets worked
+/// out once, for the integrator's inner loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MusclePaths {
-    paths: [[JointPath; 2]; MUSCLE_COUNT],
-    /// Length at q = 0 minus nothing: l(q) = offset + Σ path_j(q_j).
+    paths: [[PathConstants; 2]; MUSCLE_COUNT],
+    /// l(q) = offset + Σ_j path_j(q_j).
     offset: [f64; MUSCLE_COUNT],
 }
 
 impl MusclePaths {
     pub fn new(p: &Parameters) -> MusclePaths {
-        let mut paths = [[JointPath::None; 2]; MUSCLE_COUNT];
+        let mut paths = [[PathConstants::None; 2]; MUSCLE_COUNT];
         let mut offset = [0.0; MUSCLE_COUNT];
+        let reference = Trig::new(p.reference_posture);
         for (i, m) in p.muscles.iter().enumerate() {
-            paths[i] = m.path;
             offset[i] = m.rest_length;
             for j in [SHOULDER, ELBOW] {
-                offset[i] -= path_length(&m.path[j], p.reference_posture[j]).0;
+                paths[i][j] = PathConstants::new(&m.path[j]);
+                let r = p.reference_posture[j];
+                offset[i] -= paths[i][j].length(r, reference.sin[j], reference.cos[j]).0;
             }
         }
         MusclePaths { paths, offset }
     }
 
     pub fn kinematics(&self, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
+        self.kinematics_with(&Trig::new(q), q, qd)
+    }
+
+    pub fn kinematics_with(&self, t: &Trig, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
         let mut k = MuscleKinematics::default();
         for i in 0..MUSCLE_COUNT {
-            let (ls, ds) = path_length(&self.paths[i][SHOULDER], q[SHOULDER]);
-            let (le, de) = path_length(&self.paths[i][ELBOW], q[ELBOW]);
+            let (ls, ds) =
+                self.paths[i][SHOULDER].length(q[SHOULDER], t.sin[SHOULDER], t.cos[SHOULDER]);
+            let (le, de) = self.paths[i][ELBOW].length(q[ELBOW], t.sin[ELBOW], t.cos[ELBOW]);
             k.length[i] = self.offset[i] + ls + le;
             k.moment_arm[i] = [-ds, -de];
             k.velocity[i] = ds * qd[SHOULDER] + de * qd[ELBOW];
@@ -138,6 +213,39 @@ impl MusclePaths {
 
 pub fn muscle_kinematics(p: &Parameters, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
     MusclePaths::new(p).kinematics(q, qd)
+}
+
+/// Joint accelerations from M q̈ + C q̇ = τ + Jᵀ F, with the trigonometry
+/// already worked out.
+pub fn joint_acceleration_with(
+    p: &Parameters,
+    t: &Trig,
+    qd: [f64; 2],
+    torque: [f64; 2],
+    hand_force: [f64; 2],
+) -> [f64; 2] {
+    let (u, f) = (&p.upper_arm, &p.forearm);
+    let (l1, r1, r2) = (u.length, u.com_distance, f.com_distance);
+    let (s2, c2) = (t.sin[1], t.cos[1]);
+    let m22 = f.inertia + f.mass * r2 * r2;
+    let m12 = m22 + f.mass * l1 * r2 * c2;
+    let m11 = u.inertia
+        + f.inertia
+        + u.mass * r1 * r1
+        + f.mass * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2);
+    let h = f.mass * l1 * r2 * s2;
+    let mut rhs = [
+        torque[0] + h * qd[1] * (2.0 * qd[0] + qd[1]),
+        torque[1] - h * qd[0] * qd[0],
+    ];
+    if hand_force != [0.0, 0.0] {
+        let l2 = f.length;
+        let (jx0, jx1) = (-l1 * t.sin[0] - l2 * t.sin12, -l2 * t.sin12);
+        let (jy0, jy1) = (l1 * t.cos[0] + l2 * t.cos12, l2 * t.cos12);
+        rhs[0] += jx0 * hand_force[0] + jy0 * hand_force[1];
+        rhs[1] += jx1 * hand_force[0] + jy1 * hand_force[1];
+    }
+    solve2([[m11, m12], [m12, m22]], rhs)
 }
 
 /// Mass matrix M(q) (Hollerbach & Flash 1982).

@@ -3,7 +3,9 @@
 
 use std::collections::VecDeque;
 
-use super::arm::{self, joint_acceleration, muscle_kinematics, MuscleKinematics, MusclePaths};
+use super::arm::{
+    self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
+};
 use super::muscle::{activation, force_velocity, steady_force, total_force};
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
@@ -150,6 +152,33 @@ struct Evaluation {
     torque: [f64; 2],
 }
 
+/// Initial joint angles and velocities: the held posture in isometric mode.
+fn initial_posture(params: &Parameters) -> Result<([f64; 2], [f64; 2]), SimError> {
+    if params.isometric.enabled {
+        let q = arm::inverse_kinematics(params, params.isometric.hand).ok_or(SimError::Statics(
+            StaticsError::OutOfReach(params.isometric.hand),
+        ))?;
+        Ok((q, [0.0, 0.0]))
+    } else {
+        Ok((params.initial_angles, params.initial_velocities))
+    }
+}
+
+/// The λ set holding the initial posture. Without muscles able to hold it
+/// (e.g. ρ = 0) there is none; the uniform co-contraction set stands in.
+fn initial_equilibrium(
+    params: &Parameters,
+    q: [f64; 2],
+) -> ([f64; MUSCLE_COUNT], Option<StaticsError>) {
+    match statics::equilibrium_lambda(params, q) {
+        Ok(l) => (l, None),
+        Err(e) => (
+            statics::cocontraction_lambda(params, q, params.cocontraction),
+            Some(e),
+        ),
+    }
+}
+
 /// A running simulation of the arm.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulator {
@@ -161,6 +190,7 @@ pub struct Simulator {
     state: State,
     history: VecDeque<Sample>,
     equilibrium_lambda: [f64; MUSCLE_COUNT],
+    equilibrium_error: Option<StaticsError>,
 }
 
 impl Simulator {
@@ -173,16 +203,8 @@ impl Simulator {
         start_time: f64,
     ) -> Result<Simulator, SimError> {
         params.validate().map_err(SimError::Parameter)?;
-        let (q, qd) = if params.isometric.enabled {
-            let q = arm::inverse_kinematics(params, params.isometric.hand).ok_or(
-                SimError::Statics(StaticsError::OutOfReach(params.isometric.hand)),
-            )?;
-            (q, [0.0, 0.0])
-        } else {
-            (params.initial_angles, params.initial_velocities)
-        };
-        let equilibrium_lambda =
-            statics::equilibrium_lambda(params, q).map_err(SimError::Statics)?;
+        let (q, qd) = initial_posture(params)?;
+        let (equilibrium_lambda, equilibrium_error) = initial_equilibrium(params, q);
         let kin = muscle_kinematics(params, q, qd);
         let mut state = State {
             q,
@@ -213,6 +235,7 @@ impl Simulator {
             state,
             history,
             equilibrium_lambda,
+            equilibrium_error,
         };
         if !state.is_finite() {
             return Err(SimError::Diverged {
@@ -244,9 +267,14 @@ impl Simulator {
     pub fn outputs(&self) -> Outputs {
         self.compute_outputs()
     }
-    /// The λ set that holds the initial posture at rest.
+    /// The λ set that holds the initial posture at rest (the uniform
+    /// co-contraction set when none does: see [`Simulator::equilibrium_error`]).
     pub fn equilibrium_lambda(&self) -> &[f64; MUSCLE_COUNT] {
         &self.equilibrium_lambda
+    }
+    /// Why no λ set holds the initial posture, if none does.
+    pub fn equilibrium_error(&self) -> Option<&StaticsError> {
+        self.equilibrium_error.as_ref()
     }
     /// The delay line (oldest first).
     pub fn history(&self) -> &VecDeque<Sample> {
@@ -456,7 +484,8 @@ impl Simulator {
     fn evaluate(&self, s: &State, drive: Option<&Drive>, u: &Inputs) -> Evaluation {
         let p = &self.params;
         let law = &p.law;
-        let kin = self.paths.kinematics(s.q, s.qd);
+        let trig = Trig::new(s.q);
+        let kin = self.paths.kinematics_with(&trig, s.q, s.qd);
         let current;
         let drive = match drive {
             Some(d) => d,
@@ -483,7 +512,7 @@ impl Simulator {
             d.q = s.qd;
             let b = p.joint_viscosity;
             let net = [torque[0] - b[0] * s.qd[0], torque[1] - b[1] * s.qd[1]];
-            d.qd = joint_acceleration(p, s.q, s.qd, net, u.hand_force);
+            d.qd = joint_acceleration_with(p, &trig, s.qd, net, u.hand_force);
         }
         Evaluation {
             derivative: d,
@@ -706,6 +735,9 @@ impl Simulator {
         if !time.is_finite() || !state.is_finite() {
             return Err(DecodeError::Invalid("non-finite time or state".into()));
         }
+        let equilibrium_error = initial_posture(&params)
+            .ok()
+            .and_then(|(q, _)| initial_equilibrium(&params, q).1);
         let sim = Simulator {
             paths: MusclePaths::new(&params),
             params,
@@ -715,6 +747,7 @@ impl Simulator {
             state,
             history,
             equilibrium_lambda,
+            equilibrium_error,
         };
         Ok((sim, r.pos))
     }
