@@ -132,7 +132,10 @@ pub struct Parameters {
     pub isometric: Isometric,
     /// Passive viscosity of each joint (N m s/rad) [chosen], see the default.
     pub joint_viscosity: [f64; 2],
-    /// Fixed internal integration step (s) [chosen].
+    /// Fixed internal integration step (s) [chosen]: 2 ms, a twelfth of the
+    /// force filter's time constant and a fifteenth of the reflex delay. The
+    /// benchmark measures it within 2e-7 m of a 10× finer step over a 10 s
+    /// ellipse (the target is 1e-4 m).
     pub integration_step: f64,
 }
 
@@ -211,7 +214,7 @@ impl Default for Parameters {
                 hand: [0.0, 0.40],
             },
             joint_viscosity: DEFAULT_JOINT_VISCOSITY,
-            integration_step: 0.001,
+            integration_step: 0.002,
         }
     }
 }
