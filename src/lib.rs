@@ -6,5 +6,6 @@
 //! - [`variables`]: the one table of FMI variables (names, value references,
 //!   units, ranges, start values) from which the XML and docs are generated.
 
+pub mod fmi;
 pub mod model;
 pub mod variables;
