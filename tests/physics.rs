@@ -127,6 +127,7 @@ fn default_lambdas_hold_the_initial_posture() {
         let h = sim.outputs().hand;
         worst = worst.max((h[0] - h0[0]).hypot(h[1] - h0[1]));
     }
+    println!("hand drift over 10 s: {worst:e} m");
     assert!(worst < 1e-4, "hand drifted {worst} m over 10 s");
 }
 
