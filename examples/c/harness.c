@@ -14,6 +14,9 @@
  * by value reference (looked up by name in modelDescription.xml) and written
  * as CSV (to OUT.csv, or stdout). Every fmi2 status is checked: any non-OK
  * status ends the run with a message and exit code 1.
+ *
+ * HARNESS_EXTRA_STEPS=N (environment) makes N more steps past T_END, which
+ * the FMU must refuse (the stop time is T_END): a check of the checks.
  */
 #include "fmi2_loader.h"
 
@@ -68,6 +71,8 @@ int main(int argc, char **argv) {
     fprintf(out, "\n");
 
     long n = lround(t_end / h);
+    const char *extra = getenv("HARNESS_EXTRA_STEPS");
+    if (extra) n += atol(extra);
     for (long k = 0; k < n; k++) {
         double t = (double)k * h;
         double ramp = t / RAMP_TIME < 1.0 ? t / RAMP_TIME : 1.0;
@@ -84,7 +89,7 @@ int main(int argc, char **argv) {
 
     fmi2Real last_time;
     CHECK(fmu.GetRealStatus(c, fmi2LastSuccessfulTime, &last_time));
-    if (fabs(last_time - (double)n * h) > 1e-9)
+    if (fabs(last_time - (double)n * h) > 1e-9 * (double)n * h)
         die("fmi2LastSuccessfulTime = %.17g, expected %.17g", last_time, (double)n * h);
 
     CHECK(fmu.Terminate(c));
