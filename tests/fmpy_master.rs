@@ -1,0 +1,282 @@
+//! The FMU driven by fmpy (an independent FMI 2.0 master), and fmpy's numbers
+//! checked against the plant run directly in Rust.
+//!
+//! fmpy lives in the venv that `./test.sh` creates (`$LAMBDA_ARM_VENV`, else
+//! `.venv` in the checkout). Without it these tests fail: they never skip.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use lambda_arm::model::{Parameters, Simulator, MUSCLE_NAMES};
+use lambda_arm::variables::{self, Causality};
+
+fn venv() -> PathBuf {
+    match std::env::var_os("LAMBDA_ARM_VENV") {
+        Some(v) if !v.is_empty() => PathBuf::from(v),
+        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv"),
+    }
+}
+
+fn venv_bin(name: &str) -> PathBuf {
+    let p = venv().join("bin").join(name);
+    assert!(
+        p.is_file(),
+        "{} is missing: run ./test.sh (it creates the venv with fmpy)",
+        p.display()
+    );
+    p
+}
+
+fn fmu() -> PathBuf {
+    fmu::build_default_fmu().unwrap_or_else(|e| panic!("building the FMU: {e}"))
+}
+
+fn run(cmd: &mut Command) -> Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("running {cmd:?}: {e}"));
+    if !out.status.success() {
+        panic!(
+            "{cmd:?} failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    out
+}
+
+/// A scratch directory for one test (under the target dir, removed on success).
+fn scratch(name: &str) -> PathBuf {
+    let d =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fmpy-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn fmpy_validates_the_fmu_and_lists_its_variables() {
+    let fmu = fmu();
+    let fmpy = venv_bin("fmpy");
+    let out = run(Command::new(&fmpy).arg("validate").arg(&fmu));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("No problems found"), "{text}");
+
+    let out = run(Command::new(&fmpy).arg("info").arg(&fmu));
+    let info = String::from_utf8_lossy(&out.stdout);
+    let count = format!("Variables          {}", variables::table().len());
+    assert!(info.contains(&count), "expected {count:?} in\n{info}");
+    assert!(info.contains("Co-Simulation"), "{info}");
+    assert!(
+        info.contains(&fmu::guid()) || info.contains("LambdaArm"),
+        "{info}"
+    );
+    // `fmpy info` lists the inputs and outputs, cutting names to 18
+    // characters ("..." + the last 15).
+    for v in variables::table()
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
+    {
+        let shown = if v.name.chars().count() <= 18 {
+            v.name.clone()
+        } else {
+            let tail: String = v.name.chars().rev().take(15).collect();
+            format!("...{}", tail.chars().rev().collect::<String>())
+        };
+        assert!(
+            info.lines()
+                .any(|l| l.trim_start().starts_with(&format!("{shown} "))),
+            "{} ({shown}) not listed by fmpy info:\n{info}",
+            v.name
+        );
+    }
+}
+
+/// Flexors shorten their λ, extensors lengthen it: the arm flexes.
+const SIGNS: [f64; 6] = [-1.0, 1.0, -1.0, 1.0, -1.0, 1.0];
+const RAMP_MM: f64 = 3.0;
+const DT: f64 = 0.001;
+const STOP_STEPS: usize = 3000;
+
+/// The input table: (time, λ per muscle); λ holds its start value until
+/// 0.5 s, ramps by ±3 mm until 2.5 s, then holds.
+fn input_table() -> Vec<(f64, [f64; 6])> {
+    let start = variables::default_inputs().lambda;
+    let mut end = start;
+    for i in 0..6 {
+        end[i] += SIGNS[i] * RAMP_MM * 1e-3;
+    }
+    vec![(0.0, start), (0.5, start), (2.5, end), (3.0, end)]
+}
+
+/// fmpy's `Input.interpolate` for a continuous input, operation for
+/// operation (so the floating-point values agree exactly): numpy's
+/// `searchsorted(t, time)` (left), hold before the first and after the last
+/// sample, else `w0 = (t1 - time) / (t1 - t0)`, `w1 = 1 - w0`,
+/// `v = w0 v0 + w1 v1`. (The table has no repeated times, so fmpy's event
+/// branch never applies.)
+fn fmpy_interpolate(table: &[(f64, [f64; 6])], time: f64) -> [f64; 6] {
+    let i0 = table.partition_point(|(t, _)| *t < time);
+    if i0 == 0 {
+        return table[0].1;
+    }
+    if i0 == table.len() {
+        return table[table.len() - 1].1;
+    }
+    let (t0, v0) = table[i0 - 1];
+    let (t1, v1) = table[i0];
+    let w0 = (t1 - time) / (t1 - t0);
+    let w1 = 1.0 - w0;
+    let mut v = [0.0; 6];
+    for k in 0..6 {
+        v[k] = w0 * v0[k] + w1 * v1[k];
+    }
+    v
+}
+
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(|s| s.trim().trim_matches('"').to_string())
+        .collect();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|s| s.trim().parse::<f64>().unwrap_or_else(|_| panic!("{l}")))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// fmpy simulate with a CSV of λ ramps, against the same inputs run through
+/// `lambda_arm::model::Simulator` directly.
+///
+/// What fmpy does with the inputs (fmpy 0.3.32, `simulation.py`): its command
+/// line never sets input derivatives (`set_input_derivatives` defaults to
+/// False and `fmpy simulate` has no option for it), even though the FMU
+/// declares canInterpolateInputs. Before every doStep it sets each continuous
+/// input to the table linearly interpolated at the *start* of the step, and
+/// the FMU holds it over the step. Communication points are
+/// `start + n * output_interval` and the step size is the difference of two
+/// of them, so the Rust run below computes them the same way.
+///
+/// Tolerance 1e-12 m on hand.x/y: with identical semantics the two runs do
+/// the same floating-point operations, so they should agree to the last bit;
+/// 1e-12 m (a picometre) leaves room for nothing but rounding, while any
+/// difference in input semantics (e.g. ramping instead of holding inside a
+/// step, or an off-by-one step) shows up at 1e-6 m or more.
+#[test]
+fn fmpy_simulate_with_lambda_ramps_matches_the_rust_plant() {
+    const TOL: f64 = 1e-12;
+    let fmu = fmu();
+    let fmpy = venv_bin("fmpy");
+    let dir = scratch("simulate");
+    let table = input_table();
+
+    let mut csv = String::from("time");
+    for m in MUSCLE_NAMES {
+        csv.push_str(&format!(",{m}.lambda"));
+    }
+    csv.push('\n');
+    for (t, v) in &table {
+        // `{:?}` round-trips: numpy parses back the very same doubles.
+        csv.push_str(&format!("{t:?}"));
+        for x in v {
+            csv.push_str(&format!(",{x:?}"));
+        }
+        csv.push('\n');
+    }
+    let input = dir.join("in.csv");
+    let output = dir.join("out.csv");
+    std::fs::write(&input, csv).unwrap();
+    run(Command::new(&fmpy)
+        .arg("simulate")
+        .arg(&fmu)
+        .args(["--interface-type", "CoSimulation", "--input-file"])
+        .arg(&input)
+        .arg("--output-file")
+        .arg(&output)
+        .args([
+            "--stop-time",
+            "3",
+            "--output-interval",
+            "0.001",
+            "--output-variables",
+            "hand.x",
+            "hand.y",
+            "shoulder.angle",
+            "elbow.angle",
+        ]));
+    let (header, rows) = parse_csv(&std::fs::read_to_string(&output).unwrap());
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h == n)
+            .unwrap_or_else(|| panic!("{n} not in {header:?}"))
+    };
+    let (it, ix, iy) = (col("time"), col("hand.x"), col("hand.y"));
+    assert_eq!(rows.len(), STOP_STEPS + 1, "one row per step plus t = 0");
+
+    // The same run in Rust.
+    let params = Parameters::default();
+    let mut sim = Simulator::new(&params, &variables::default_inputs(), 0.0).unwrap();
+    let mut hand = vec![sim.outputs().hand];
+    let mut time = 0.0_f64;
+    for n in 0..STOP_STEPS {
+        let mut u = *sim.inputs();
+        u.lambda = fmpy_interpolate(&table, time);
+        sim.set_inputs(&u);
+        let next = 0.0 + (n + 1) as f64 * DT;
+        sim.advance(next - time).unwrap();
+        time = next;
+        hand.push(sim.outputs().hand);
+    }
+
+    let mut worst = 0.0_f64;
+    for (k, row) in rows.iter().enumerate() {
+        let n = (row[it] / DT).round() as usize;
+        assert_eq!(n, k, "row {k} at t = {}", row[it]);
+        let err = (row[ix] - hand[n][0])
+            .abs()
+            .max((row[iy] - hand[n][1]).abs());
+        assert!(
+            err <= TOL,
+            "t = {}: fmpy hand ({}, {}) vs Rust ({}, {}): {err:e} m",
+            row[it],
+            row[ix],
+            row[iy],
+            hand[n][0],
+            hand[n][1]
+        );
+        worst = worst.max(err);
+    }
+    // The comparison means something only if the arm moved.
+    let moved = (hand[STOP_STEPS][0] - hand[0][0]).hypot(hand[STOP_STEPS][1] - hand[0][1]);
+    assert!(moved > 5e-3, "the hand moved only {moved} m");
+    eprintln!(
+        "fmpy vs Rust: {} samples, worst |Δhand| = {worst:e} m, hand moved {moved:.4} m",
+        rows.len()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Run 2 s, serialize the FMU state, free the instance, restore it into a new
+/// one and run 3 s more: every output equals the uninterrupted 5 s run
+/// bit for bit (tests/python/fmpy_state_roundtrip.py).
+#[test]
+fn fmpy_state_serialization_resumes_exactly() {
+    let fmu = fmu();
+    let python = venv_bin("python");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/fmpy_state_roundtrip.py");
+    let out = run(Command::new(python).arg(script).arg(&fmu));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("\"mismatches\": []"), "{report}");
+    assert!(report.contains("\"steps_compared\": 5000"), "{report}");
+    eprintln!("{report}");
+}
