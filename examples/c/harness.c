@@ -51,7 +51,7 @@ int main(int argc, char **argv) {
     const fmi2ValueReference vr_lambda = vr[N_OUT - 1];
 
     fmi2CallbackFunctions cb = {la_logger, calloc, free, NULL, (void *)"harness"};
-    fmi2Component c = fmu_instantiate(&fmu, "harness", &cb, 0);
+    fmi2Component c = fmu_instantiate(&fmu, "harness", &cb, 1);
 
     CHECK(fmu.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, t_end));
     CHECK(fmu.EnterInitializationMode(c));
