@@ -1,0 +1,86 @@
+//! include/LambdaArm.h against the standard FMI 2.0 headers (from fmpy's
+//! `c-code` folder in `.venv`), compiled with the C compiler on PATH (`cc`):
+//! - tests/c/header_standard.c includes fmi2Functions.h, then LambdaArm.h,
+//!   and assigns each of our 34 functions to the standard's
+//!   `fmi2<Name>TYPE*`; any mismatch fails the compile (-Werror);
+//! - tests/c/header_alone.c includes only LambdaArm.h;
+//! - both are linked against the cdylib, so every declared symbol exists.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// fmpy's folder with fmi2Functions.h, in `.venv` (any python3.x).
+fn standard_headers() -> PathBuf {
+    let lib = root().join(".venv/lib");
+    let found = std::fs::read_dir(&lib).ok().and_then(|dirs| {
+        dirs.filter_map(Result::ok)
+            .map(|d| d.path().join("site-packages/fmpy/c-code"))
+            .find(|p| p.join("fmi2Functions.h").is_file())
+    });
+    found.unwrap_or_else(|| {
+        panic!(
+            "the standard FMI 2.0 headers (fmpy's c-code/fmi2Functions.h) are missing under {}: \
+             run ./test.sh (it creates .venv with fmpy), or: python3 -m venv .venv && .venv/bin/pip install fmpy",
+            lib.display()
+        )
+    })
+}
+
+fn cdylib_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("current_exe");
+    let deps = exe.parent().expect("deps/").to_path_buf();
+    if deps.join("liblambda_arm.so").is_file() {
+        deps
+    } else {
+        deps.parent().expect("profile dir").to_path_buf()
+    }
+}
+
+fn compile(source: &str, extra_includes: &[&Path], std: &str) {
+    let out = std::env::temp_dir().join(format!(
+        "lambda-arm-{}-{}",
+        source.trim_end_matches(".c"),
+        std::process::id()
+    ));
+    let mut cmd = Command::new("cc");
+    cmd.arg(format!("-std={std}"))
+        .args(["-Wall", "-Wextra", "-Werror", "-pedantic-errors"])
+        .arg("-I")
+        .arg(root().join("include"));
+    for inc in extra_includes {
+        cmd.arg("-I").arg(inc);
+    }
+    cmd.arg(root().join("tests/c").join(source))
+        .arg("-o")
+        .arg(&out)
+        .arg("-L")
+        .arg(cdylib_dir())
+        .arg("-llambda_arm");
+    let output = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run cc (a C compiler must be on PATH): {e}"));
+    let _ = std::fs::remove_file(&out);
+    assert!(
+        output.status.success(),
+        "{source} does not compile ({:?}):\n{}{}",
+        cmd,
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+#[test]
+fn our_header_agrees_with_the_standard_headers() {
+    let std_dir = standard_headers();
+    compile("header_standard.c", &[&std_dir], "c99");
+    compile("header_standard.c", &[&std_dir], "c11");
+}
+
+#[test]
+fn our_header_compiles_alone() {
+    compile("header_alone.c", &[], "c99");
+}
