@@ -214,7 +214,8 @@ public:
         callbacks_.stepFinished = nullptr;
         callbacks_.componentEnvironment = sink_.get();
         c_ = fmu_.Instantiate(name.c_str(), fmi2CoSimulation, fmu_.guid().c_str(),
-                              fmu_.resources_uri().c_str(), &callbacks_, 0, 0);
+                              fmu_.resources_uri().c_str(), &callbacks_, 0,
+                              1 /* loggingOn: the messages fmi_error carries */);
         if (!c_) throw fmi_error(fmi2Error, "fmi2Instantiate", sink_->last);
     }
     ~Instance() {
