@@ -19,7 +19,8 @@ pub enum Status {
     Fatal,
 }
 
-/// A log category (the order of [`LOG_CATEGORIES`]); `All` is only a switch.
+/// A log category (the order of [`LOG_CATEGORIES`]). `All` is no message
+/// category: switching it in fmi2SetDebugLogging switches every category.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Category {
     Events = 0,
@@ -192,7 +193,7 @@ impl Instance {
 
     /// Whether messages of `category` reach the logger.
     pub fn is_enabled(&self, category: Category) -> bool {
-        self.enabled[category as usize] || self.enabled[Category::All as usize]
+        self.enabled[category as usize]
     }
 
     /// Sends a message to the logger if its category is enabled.
@@ -266,7 +267,8 @@ impl Instance {
                 }
             }
         }
-        if indices.is_empty() {
+        // No category, or logAll: switch every category.
+        if indices.is_empty() || indices.contains(&(Category::All as usize)) {
             self.enabled = [logging_on; LOG_CATEGORIES.len()];
         } else {
             for i in indices {

@@ -80,8 +80,8 @@
 //!   (see `state.rs`); anything else is refused and the instance is unchanged.
 //! - **Logging**: categories [`LOG_CATEGORIES`]; `loggingOn` in
 //!   `fmi2Instantiate` enables all or none, `fmi2SetDebugLogging` switches the
-//!   listed ones (all if none is listed); an unknown category is an error
-//!   naming it. `%` and `#` in messages are doubled, since masters treat the
+//!   listed ones (all if none is listed, or if `logAll` is listed); an
+//!   unknown category is an error naming it and changes nothing. `%` and `#` in messages are doubled, since masters treat the
 //!   message as a printf format with `#<type><vr>#` references.
 //! - **Threads**: no global mutable state; every instance owns its data, so
 //!   instances may be used from different threads (one thread at a time per
