@@ -20,7 +20,7 @@
 
 mod path;
 
-pub use path::{Ellipse, Path};
+pub use path::{ArcTable, Ellipse, Path};
 
 use lambda_arm::model::arm::inverse_kinematics;
 use lambda_arm::model::statics::{self, StaticsError};
@@ -384,7 +384,7 @@ pub fn plan_ellipse(
         Some(period),
         duration,
         Path::Ellipse {
-            ellipse: *ellipse,
+            table: ArcTable::new(ellipse),
             rate_hz,
         },
     ))

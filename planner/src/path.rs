@@ -83,24 +83,7 @@ impl Ellipse {
 
     /// Arc length from θ = 0 to θ (any real θ; one turn per 2π).
     pub fn arc_length(&self, theta: f64) -> f64 {
-        let turns = (theta / (2.0 * PI)).floor();
-        let rest = theta - turns * 2.0 * PI;
-        turns * self.circumference() + self.partial_arc(rest)
-    }
-
-    /// Arc length from 0 to θ ∈ [0, 2π] by composite Gauss–Legendre.
-    fn partial_arc(&self, theta: f64) -> f64 {
-        let width = 2.0 * PI / PANELS as f64;
-        let full = (theta / width).floor() as usize;
-        let mut s = 0.0;
-        for k in 0..full.min(PANELS) {
-            s += self.gauss(k as f64 * width, (k + 1) as f64 * width);
-        }
-        let start = full as f64 * width;
-        if theta > start {
-            s += self.gauss(start, theta);
-        }
-        s
+        ArcTable::new(self).arc_length(theta)
     }
 
     fn gauss(&self, lo: f64, hi: f64) -> f64 {
@@ -114,47 +97,23 @@ impl Ellipse {
 
     /// Perimeter, by the same quadrature over the full turn.
     pub fn circumference(&self) -> f64 {
-        self.partial_arc(2.0 * PI)
+        ArcTable::new(self).circumference()
     }
 
-    /// The θ at which the arc length from θ = 0 equals `s`: Newton's method
-    /// on s(θ), whose derivative is the speed |dP/dθ| > 0, safeguarded by
-    /// bisection.
+    /// The θ at which the arc length from θ = 0 equals `s` (see
+    /// [`ArcTable::theta_at_arc`]).
     pub fn theta_at_arc(&self, s: f64) -> f64 {
-        let c = self.circumference();
-        let turns = (s / c).floor();
-        let target = s - turns * c;
-        let (mut lo, mut hi) = (0.0, 2.0 * PI);
-        // Start from the circle's answer.
-        let mut theta = 2.0 * PI * target / c;
-        for _ in 0..100 {
-            let f = self.partial_arc(theta) - target;
-            if f.abs() <= 1e-15 * c {
-                break;
-            }
-            if f > 0.0 {
-                hi = theta;
-            } else {
-                lo = theta;
-            }
-            let mut next = theta - f / self.speed(theta);
-            if !(next > lo && next < hi) {
-                next = 0.5 * (lo + hi);
-            }
-            if (next - theta).abs() < 1e-15 {
-                theta = next;
-                break;
-            }
-            theta = next;
-        }
-        turns * 2.0 * PI + theta
+        ArcTable::new(self).theta_at_arc(s)
     }
 
     /// Position, velocity and acceleration of the point that travels the
     /// ellipse at the constant tangential speed `v` (m/s) and is at θ = 0 at
     /// arc length 0: `s` = v t.
     pub fn constant_speed_state(&self, s: f64, v: f64) -> [[f64; 2]; 3] {
-        let theta = self.theta_at_arc(s);
+        self.state_at_theta(ArcTable::new(self).theta_at_arc(s), v)
+    }
+
+    fn state_at_theta(&self, theta: f64, v: f64) -> [[f64; 2]; 3] {
         let p = self.point(theta);
         let d1 = self.tangent(theta);
         let d2 = self.second(theta);
@@ -172,10 +131,100 @@ impl Ellipse {
 
     /// `n` points equally spaced along the circumference, starting at θ = 0.
     pub fn equal_arc_points(&self, n: usize) -> Vec<[f64; 2]> {
-        let c = self.circumference();
+        let table = ArcTable::new(self);
+        let c = table.circumference();
         (0..n)
-            .map(|k| self.point(self.theta_at_arc(c * k as f64 / n as f64)))
+            .map(|k| self.point(table.theta_at_arc(c * k as f64 / n as f64)))
             .collect()
+    }
+}
+
+/// An ellipse with the arc length at the quadrature panel boundaries worked
+/// out once, so that s(θ) costs one 10-point panel and θ(s) a few.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArcTable {
+    pub ellipse: Ellipse,
+    /// Arc length from θ = 0 to panel boundary k·2π/PANELS, k = 0..=PANELS.
+    cumulative: Vec<f64>,
+}
+
+impl ArcTable {
+    pub fn new(e: &Ellipse) -> ArcTable {
+        let width = 2.0 * PI / PANELS as f64;
+        let mut cumulative = Vec::with_capacity(PANELS + 1);
+        let mut s = 0.0;
+        cumulative.push(0.0);
+        for k in 0..PANELS {
+            s += e.gauss(k as f64 * width, (k + 1) as f64 * width);
+            cumulative.push(s);
+        }
+        ArcTable {
+            ellipse: *e,
+            cumulative,
+        }
+    }
+
+    pub fn circumference(&self) -> f64 {
+        self.cumulative[PANELS]
+    }
+
+    /// Arc length from θ = 0 to θ (any real θ; one turn per 2π).
+    pub fn arc_length(&self, theta: f64) -> f64 {
+        let turns = (theta / (2.0 * PI)).floor();
+        let rest = theta - turns * 2.0 * PI;
+        turns * self.circumference() + self.partial_arc(rest)
+    }
+
+    /// Arc length from 0 to θ ∈ [0, 2π]: the whole panels from the table,
+    /// the last partial panel by one Gauss–Legendre rule.
+    fn partial_arc(&self, theta: f64) -> f64 {
+        let width = 2.0 * PI / PANELS as f64;
+        let k = ((theta / width).floor().max(0.0) as usize).min(PANELS);
+        let start = k as f64 * width;
+        let mut s = self.cumulative[k];
+        if theta > start {
+            s += self.ellipse.gauss(start, theta);
+        }
+        s
+    }
+
+    /// The θ at which the arc length from θ = 0 equals `s`: Newton's method
+    /// on s(θ), whose derivative is the speed |dP/dθ| > 0, safeguarded by
+    /// bisection; converged to rounding (|s(θ) − s| ≤ 1e-15 C).
+    pub fn theta_at_arc(&self, s: f64) -> f64 {
+        let e = &self.ellipse;
+        let c = self.circumference();
+        let turns = (s / c).floor();
+        let target = s - turns * c;
+        let (mut lo, mut hi) = (0.0, 2.0 * PI);
+        // Start from the circle's answer.
+        let mut theta = 2.0 * PI * target / c;
+        for _ in 0..100 {
+            let f = self.partial_arc(theta) - target;
+            if f.abs() <= 1e-15 * c {
+                break;
+            }
+            if f > 0.0 {
+                hi = theta;
+            } else {
+                lo = theta;
+            }
+            let mut next = theta - f / e.speed(theta);
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - theta).abs() < 1e-15 {
+                theta = next;
+                break;
+            }
+            theta = next;
+        }
+        turns * 2.0 * PI + theta
+    }
+
+    /// See [`Ellipse::constant_speed_state`].
+    pub fn constant_speed_state(&self, s: f64, v: f64) -> [[f64; 2]; 3] {
+        self.ellipse.state_at_theta(self.theta_at_arc(s), v)
     }
 }
 
@@ -183,7 +232,7 @@ impl Ellipse {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Path {
     /// An ellipse traced at constant tangential speed, `rate_hz` turns per second.
-    Ellipse { ellipse: Ellipse, rate_hz: f64 },
+    Ellipse { table: ArcTable, rate_hz: f64 },
     /// Straight segments between via points at the given times. `period` is
     /// set when the list is one cycle that repeats (the last point returns to
     /// the first at `times[0] + period`).
@@ -200,9 +249,9 @@ impl Path {
     /// between via points (and undefined acceleration at them).
     pub fn state_at(&self, t: f64) -> [[f64; 2]; 3] {
         match self {
-            Path::Ellipse { ellipse, rate_hz } => {
-                let v = ellipse.circumference() * rate_hz;
-                ellipse.constant_speed_state(v * t, v)
+            Path::Ellipse { table, rate_hz } => {
+                let v = table.circumference() * rate_hz;
+                table.constant_speed_state(v * t, v)
             }
             Path::Polyline {
                 times,
