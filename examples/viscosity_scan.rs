@@ -7,7 +7,10 @@ use lambda_arm::model::{Inputs, Parameters, Simulator};
 
 fn main() {
     println!("distance from the static equilibrium (rad) after a 5 mm pectoralis λ step");
-    println!("{:>22} {:>10} {:>10} {:>10} {:>10}", "joint viscosity", "0.5 s", "1 s", "2 s", "4 s");
+    println!(
+        "{:>22} {:>10} {:>10} {:>10} {:>10}",
+        "joint viscosity", "0.5 s", "1 s", "2 s", "4 s"
+    );
     for b in [0.0, 0.5, 1.0, 2.0, 3.0] {
         let mut p = Parameters::default();
         p.joint_viscosity = [b, b];
@@ -45,8 +48,15 @@ fn main() {
                 break;
             }
             let q = sim.state().q;
-            row.push(format!("{:.1e}", (q[0] - target[0]).abs().max((q[1] - target[1]).abs())));
+            row.push(format!(
+                "{:.1e}",
+                (q[0] - target[0]).abs().max((q[1] - target[1]).abs())
+            ));
         }
-        println!("{:>15} N m s/rad {}", b, row.iter().map(|r| format!("{r:>10}")).collect::<String>());
+        println!(
+            "{:>15} N m s/rad {}",
+            b,
+            row.iter().map(|r| format!("{r:>10}")).collect::<String>()
+        );
     }
 }
