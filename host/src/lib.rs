@@ -367,6 +367,9 @@ pub struct Fmu {
     _library: libloading::Library,
     _dir: Option<TempDir>,
     dir: Option<PathBuf>,
+    /// Live FMU states (instance id, state pointer), so that a state freed
+    /// through any instance is not freed again when its maker is dropped.
+    live_states: Mutex<Vec<(u64, usize)>>,
 }
 
 impl fmt::Debug for Fmu {
@@ -450,6 +453,7 @@ impl Fmu {
             _library: library,
             _dir: None,
             dir: None,
+            live_states: Mutex::new(Vec::new()),
         })
     }
 
@@ -549,11 +553,12 @@ impl Fmu {
             let messages = log.lock().map(|m| m.clone()).unwrap_or_default();
             return Err(HostError::Instantiate { messages });
         }
+        static NEXT_ID: AtomicU64 = AtomicU64::new(0);
         Ok(Instance {
             fmu: self,
             c,
             log,
-            states: Vec::new(),
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             seen: Cell::new(0),
         })
     }
@@ -621,8 +626,9 @@ extern "C" {
 
 /// An FMU state obtained from [`Instance::get_fmu_state`] or
 /// [`Instance::deserialize_fmu_state`]. Free it with
-/// [`Instance::free_fmu_state`]; states still held by the instance that made
-/// them are freed when it is dropped.
+/// [`Instance::free_fmu_state`] (through any instance of the same FMU);
+/// states not freed are freed when the instance that made them is dropped,
+/// so do not use a state after its maker is gone.
 #[derive(Debug, PartialEq, Eq)]
 pub struct FmuState(ffi::FMUstate);
 
@@ -637,7 +643,7 @@ pub struct Instance<'a> {
     fmu: &'a Fmu,
     c: ffi::Component,
     log: Box<Mutex<Vec<LogMessage>>>,
-    states: Vec<ffi::FMUstate>,
+    id: u64,
     seen: Cell<usize>,
 }
 
@@ -649,9 +655,23 @@ unsafe impl Send for Instance<'_> {}
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
         let f = &self.fmu.functions;
-        // SAFETY: states and the component came from this FMU and are live.
+        let mine: Vec<usize> = match self.fmu.live_states.lock() {
+            Ok(mut live) => {
+                let mine = live
+                    .iter()
+                    .filter(|(id, _)| *id == self.id)
+                    .map(|(_, p)| *p)
+                    .collect();
+                live.retain(|(id, _)| *id != self.id);
+                mine
+            }
+            Err(_) => Vec::new(),
+        };
+        // SAFETY: the states are live (registered, not freed) and the
+        // component came from this FMU.
         unsafe {
-            for mut s in std::mem::take(&mut self.states) {
+            for p in mine {
+                let mut s = p as ffi::FMUstate;
                 (f.fmi2FreeFMUstate)(self.c, &mut s);
             }
             (f.fmi2FreeInstance)(self.c);
@@ -899,8 +919,14 @@ impl<'a> Instance<'a> {
         // SAFETY: valid component; *s is NULL, so the FMU allocates.
         let r = unsafe { (self.fmu.functions.fmi2GetFMUstate)(self.c, &mut s) };
         self.check("fmi2GetFMUstate", m, r)?;
-        self.states.push(s);
+        self.register(s);
         Ok(FmuState(s))
+    }
+
+    fn register(&self, s: ffi::FMUstate) {
+        if let Ok(mut live) = self.fmu.live_states.lock() {
+            live.push((self.id, s as usize));
+        }
     }
 
     /// fmi2SetFMUstate.
@@ -917,7 +943,9 @@ impl<'a> Instance<'a> {
         let m = self.mark();
         // SAFETY: valid component; the state came from this FMU.
         let r = unsafe { (self.fmu.functions.fmi2FreeFMUstate)(self.c, &mut p) };
-        self.states.retain(|s| *s != state.0);
+        if let Ok(mut live) = self.fmu.live_states.lock() {
+            live.retain(|(_, s)| *s != state.0 as usize);
+        }
         self.check("fmi2FreeFMUstate", m, r)?;
         if !p.is_null() {
             return Err(HostError::Usage(
@@ -963,7 +991,7 @@ impl<'a> Instance<'a> {
             )
         };
         self.check("fmi2DeSerializeFMUstate", m, r)?;
-        self.states.push(s);
+        self.register(s);
         Ok(FmuState(s))
     }
 

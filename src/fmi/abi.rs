@@ -716,3 +716,36 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
         inst.get_string_status(s)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::MachineState;
+    use std::sync::{Arc, Mutex};
+
+    #[test]
+    fn a_panic_is_caught_logged_and_leaves_the_error_state_usable() {
+        let log = Arc::new(Mutex::new(Vec::<String>::new()));
+        let sink = log.clone();
+        let logger: Logger = Box::new(move |_, _, m| sink.lock().unwrap().push(m.to_string()));
+        let inst = Instance::new("panics", Some(logger), true);
+        let c = Box::into_raw(Box::new(inst)) as fmi2Component;
+        // SAFETY: `c` is a live instance made above.
+        unsafe {
+            let r = with_instance(c, "fmi2Test", |_| panic!("boom"));
+            assert_eq!(r, fmi2Status::fmi2Error);
+            assert_eq!((*(c as *mut Instance)).state(), MachineState::Error);
+            assert!(log
+                .lock()
+                .unwrap()
+                .iter()
+                .any(|m| m.contains("fmi2Test: internal error (boom)")));
+            // In the error state: no step, but terminate and reset work.
+            assert_eq!(fmi2DoStep(c, 0.0, 0.01, 0), fmi2Status::fmi2Error);
+            assert_eq!(fmi2Terminate(c), fmi2Status::fmi2OK);
+            assert_eq!(fmi2Reset(c), fmi2Status::fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(c), fmi2Status::fmi2OK);
+            fmi2FreeInstance(c);
+        }
+    }
+}

@@ -96,12 +96,12 @@
 //! [`SimError::Diverged`]: crate::model::SimError::Diverged
 
 mod abi;
-mod instance;
-mod state;
+pub mod instance;
+pub mod state;
 pub mod types;
 
 pub use abi::*;
-pub use instance::{Category, Instance, Logger, MachineState, Status};
+pub use instance::{time_tolerance, Category, Instance, Logger, MachineState, ModelPart, Status};
 pub use state::{decode_state, encode_state, FmuStateDecodeError, SavedState};
 
 use std::sync::OnceLock;
