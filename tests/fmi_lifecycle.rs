@@ -222,3 +222,27 @@ fn null_callbacks_and_null_logger_are_accepted_and_free_null_is_a_no_op() {
         assert_eq!((f.fmi2DoStep)(std::ptr::null_mut(), 0.0, 0.1, 0), 3);
     }
 }
+
+#[test]
+fn the_isometric_boolean_is_settable_before_initialization_only() {
+    let fmu = fmu();
+    let iso = vr("isometric");
+    let mut inst = fmu.instantiate("iso", true).unwrap();
+    inst.set_boolean(&[iso], &[true]).unwrap();
+    inst.setup_experiment(0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    assert_eq!(inst.get_boolean(&[iso]).unwrap(), vec![true]);
+    // The time is readable in initialization mode without a simulator.
+    assert_eq!(inst.get_real(&[vr("time")]).unwrap(), vec![0.0]);
+    inst.exit_initialization_mode().unwrap();
+    assert_eq!(inst.do_step(0.0, 0.05).unwrap(), Status::Ok);
+    // Held hand: it does not move, and the constraint force is reported.
+    let p = lambda_arm::model::Parameters::default();
+    let hand = inst.get_real(&[vr("hand.x"), vr("hand.y")]).unwrap();
+    assert!(
+        (hand[0] - p.isometric.hand[0]).abs() < 1e-9
+            && (hand[1] - p.isometric.hand[1]).abs() < 1e-9
+    );
+    assert!(inst.set_boolean(&[iso], &[false]).is_err());
+    assert_eq!(inst.get_boolean(&[iso]).unwrap(), vec![true]);
+}

@@ -608,7 +608,7 @@ impl Instance {
         let needs_sim = vars.iter().any(|v| {
             matches!(
                 v.causality,
-                Causality::Output | Causality::CalculatedParameter | Causality::Independent
+                Causality::Output | Causality::CalculatedParameter
             )
         });
         if needs_sim && self.model.state == MachineState::InitializationMode {
