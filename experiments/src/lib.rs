@@ -1,1 +1,300 @@
-//! The paper's experiments.
+//! The paper's experiments (Gribble & Ostry 1996): the 20 conditions of
+//! docs/model.md planned with `planner`, simulated through the FMU's C ABI
+//! (`host`), analysed with `powerlaw`, reported as CSV, JSON, Markdown and
+//! SVG. See docs/experiments.md.
+
+pub mod analysis;
+pub mod conditions;
+pub mod figures;
+pub mod fmu_plant;
+pub mod report;
+pub mod run;
+
+use analysis::{Analysed, ConditionResult};
+use conditions::{Condition, Kind};
+use figures::{light, Line, PALETTE};
+use lambda_arm::model::Parameters;
+use planner::{plan_ellipse, Plan};
+use run::{Plant, Record, RunParams};
+use std::path::{Path, PathBuf};
+
+/// The plan of a condition: 36 via points per cycle over the whole run.
+pub fn plan(cond: &Condition, rp: &RunParams) -> Result<Plan, String> {
+    let p = Parameters {
+        cocontraction: rp.cocontraction,
+        ..Parameters::default()
+    };
+    plan_ellipse(
+        &p,
+        &cond.ellipse,
+        cond.rate_hz,
+        conditions::VIA_POINTS,
+        rp.duration,
+    )
+    .map_err(|e| format!("{}: {e}", cond.name))
+}
+
+/// One condition's run and analysis.
+pub struct Outcome {
+    pub condition: Condition,
+    pub plan: Plan,
+    pub record: Record,
+    pub analysed: Analysed,
+}
+
+/// Plans, simulates and analyses one condition.
+pub fn run_condition(
+    plant: &mut dyn Plant,
+    cond: &Condition,
+    rp: &RunParams,
+) -> Result<Outcome, String> {
+    let plan = plan(cond, rp)?;
+    let record =
+        run::simulate(plant, cond, &plan, rp).map_err(|e| format!("{}: {e}", cond.name))?;
+    let speed = cond.ellipse.circumference() * cond.rate_hz;
+    let analysed = analysis::analyse(cond, &record, plan.cycle.closure_gap, speed)
+        .map_err(|e| format!("{}: {e}", cond.name))?;
+    Ok(Outcome {
+        condition: cond.clone(),
+        plan,
+        record,
+        analysed,
+    })
+}
+
+/// What `reproduce` wrote.
+pub struct Written {
+    pub results: Vec<ConditionResult>,
+    pub files: Vec<PathBuf>,
+    pub markdown: String,
+}
+
+fn io<E: std::fmt::Display>(p: &Path) -> impl FnOnce(E) -> String + '_ {
+    move |e| format!("{}: {e}", p.display())
+}
+
+fn write_file(p: &Path, bytes: &[u8]) -> Result<(), String> {
+    std::fs::write(p, bytes).map_err(io(p))
+}
+
+/// Runs `conds` on `plant` and writes everything into `out`: one CSV per
+/// condition, results.json, results.md, figures/. `started` is when the
+/// whole job began (for the wall time in results.md).
+pub fn reproduce(
+    plant: &mut dyn Plant,
+    conds: &[Condition],
+    rp: &RunParams,
+    out: &Path,
+    started: std::time::Instant,
+) -> Result<Written, String> {
+    std::fs::create_dir_all(out.join("figures")).map_err(io(out))?;
+    let mut outcomes = Vec::new();
+    let mut files = Vec::new();
+    for c in conds {
+        let o = run_condition(plant, c, rp)?;
+        let p = out.join(format!("{}.csv", c.name));
+        let f = std::fs::File::create(&p).map_err(io(&p))?;
+        let mut w = std::io::BufWriter::new(f);
+        o.record.write_csv(&mut w).map_err(io(&p))?;
+        std::io::Write::flush(&mut w).map_err(io(&p))?;
+        files.push(p);
+        outcomes.push(o);
+    }
+    files.extend(figures_for(&outcomes, &out.join("figures"))?);
+    let results: Vec<ConditionResult> =
+        outcomes.iter().map(|o| o.analysed.result.clone()).collect();
+    let json = serde_json::json!({
+        "plant": plant.describe(),
+        "duration_s": rp.duration,
+        "communication_step_s": rp.step,
+        "cocontraction_m": rp.cocontraction,
+        "via_points_per_cycle": conditions::VIA_POINTS,
+        "conditions": results,
+    });
+    let p = out.join("results.json");
+    write_file(
+        &p,
+        serde_json::to_string_pretty(&json)
+            .map_err(|e| e.to_string())?
+            .as_bytes(),
+    )?;
+    files.push(p);
+    let md = report::markdown(&results, &plant.describe(), started.elapsed().as_secs_f64());
+    let p = out.join("results.md");
+    write_file(&p, md.as_bytes())?;
+    files.push(p);
+    Ok(Written {
+        results,
+        files,
+        markdown: md,
+    })
+}
+
+/// Samples of the last full cycle of a run.
+fn last_cycle(o: &Outcome) -> std::ops::Range<usize> {
+    let t = o.record.get("time").unwrap();
+    let end = t.len();
+    let t_end = t[end - 1];
+    let start = t.partition_point(|&x| x < t_end - o.condition.period() - 1e-9);
+    start..end
+}
+
+fn thin(v: &[f64], r: std::ops::Range<usize>, every: usize) -> Vec<f64> {
+    v[r].iter().step_by(every).copied().collect()
+}
+
+fn figures_for(outcomes: &[Outcome], dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut files = Vec::new();
+    let find = |name: &str| outcomes.iter().find(|o| o.condition.name == name);
+    // Hand paths per workspace and rate, last cycle, with the equilibrium path.
+    for ws in ["left", "right"] {
+        for rate in [0.6, 0.8] {
+            let mut lines = Vec::new();
+            for (k, o) in outcomes
+                .iter()
+                .filter(|o| {
+                    o.condition.kind == Kind::Ellipse
+                        && o.condition.workspace == ws
+                        && (o.condition.rate_hz - rate).abs() < 1e-9
+                })
+                .enumerate()
+            {
+                let r = last_cycle(o);
+                let rec = &o.record;
+                let c = PALETTE[k % PALETTE.len()];
+                lines.push(Line {
+                    label: String::new(),
+                    xs: thin(rec.get("equilibrium.x").unwrap(), r.clone(), 4),
+                    ys: thin(rec.get("equilibrium.y").unwrap(), r.clone(), 4),
+                    color: light(c),
+                    width: 1,
+                });
+                lines.push(Line {
+                    label: format!("{}°", o.condition.orientation_deg.unwrap_or(0.0)),
+                    xs: thin(rec.get("hand.x").unwrap(), r.clone(), 4),
+                    ys: thin(rec.get("hand.y").unwrap(), r, 4),
+                    color: c,
+                    width: 2,
+                });
+            }
+            if lines.is_empty() {
+                continue;
+            }
+            let p = dir.join(format!("paths_{ws}_{rate:.1}hz.svg"));
+            figures::xy_equal(
+                &p,
+                &format!("Hand paths, {ws} workspace, {rate:.1} Hz (last cycle; light: equilibrium path)"),
+                "x (m)",
+                "y (m)",
+                &lines,
+            )?;
+            files.push(p);
+        }
+    }
+    // Circles.
+    let mut lines = Vec::new();
+    for (k, o) in outcomes
+        .iter()
+        .filter(|o| o.condition.kind == Kind::Circle)
+        .enumerate()
+    {
+        let r = last_cycle(o);
+        let rec = &o.record;
+        let c = PALETTE[k];
+        lines.push(Line {
+            label: String::new(),
+            xs: thin(rec.get("equilibrium.x").unwrap(), r.clone(), 4),
+            ys: thin(rec.get("equilibrium.y").unwrap(), r.clone(), 4),
+            color: light(c),
+            width: 1,
+        });
+        lines.push(Line {
+            label: format!("{:.1} Hz", o.condition.rate_hz),
+            xs: thin(rec.get("hand.x").unwrap(), r.clone(), 4),
+            ys: thin(rec.get("hand.y").unwrap(), r, 4),
+            color: c,
+            width: 2,
+        });
+    }
+    if !lines.is_empty() {
+        let p = dir.join("paths_circle.svg");
+        figures::xy_equal(
+            &p,
+            "Circles, 10 cm at (-0.20, 0.35) m (last cycle; light: equilibrium path)",
+            "x (m)",
+            "y (m)",
+            &lines,
+        )?;
+        files.push(p);
+    }
+    // Isometric force paths.
+    let mut lines = Vec::new();
+    for (k, o) in outcomes
+        .iter()
+        .filter(|o| o.condition.kind == Kind::Isometric)
+        .enumerate()
+    {
+        let r = last_cycle(o);
+        let rec = &o.record;
+        lines.push(Line {
+            label: format!("{:.1} Hz", o.condition.rate_hz),
+            xs: thin(rec.get("hand.force.x").unwrap(), r.clone(), 2),
+            ys: thin(rec.get("hand.force.y").unwrap(), r, 2),
+            color: PALETTE[k],
+            width: 2,
+        });
+    }
+    if !lines.is_empty() {
+        let p = dir.join("force_isometric.svg");
+        figures::xy_equal(
+            &p,
+            "Isometric: force the hand exerts at (0, 0.40) m (last cycle)",
+            "Fx (N)",
+            "Fy (N)",
+            &lines,
+        )?;
+        files.push(p);
+    }
+    // V and R against time, one condition per movement rate.
+    for name in ["ellipse_left_045deg_0.6hz", "ellipse_left_045deg_0.8hz"] {
+        if let Some(o) = find(name) {
+            let rec = &o.record;
+            let t = rec.get("time").unwrap();
+            let (vx, vy) = (
+                rec.get("hand.velocity.x").unwrap(),
+                rec.get("hand.velocity.y").unwrap(),
+            );
+            let (ax, ay) = (
+                rec.get("hand.acceleration.x").unwrap(),
+                rec.get("hand.acceleration.y").unwrap(),
+            );
+            let v: Vec<f64> = (0..t.len()).map(|i| 100.0 * vx[i].hypot(vy[i])).collect();
+            let r: Vec<f64> = (0..t.len())
+                .map(|i| {
+                    let cross = 1e4 * (vx[i] * ay[i] - vy[i] * ax[i]);
+                    v[i].powi(3) / cross.abs()
+                })
+                .collect();
+            let p = dir.join(format!("v_r_{name}.svg"));
+            figures::speed_and_radius(
+                &p,
+                &format!("{name}: tangential speed V and radius of curvature R (line: end of skipped first cycle)"),
+                "cm",
+                t,
+                &v,
+                &r,
+                o.condition.period(),
+            )?;
+            files.push(p);
+        }
+    }
+    // ln V against ln R* with the fitted line, every condition.
+    for o in outcomes {
+        if let Some(a) = &o.analysed.analysis {
+            let p = dir.join(format!("loglog_{}.svg", o.condition.name));
+            powerlaw::plot_svg(&p, a, Some(&o.condition.name)).map_err(|e| e.to_string())?;
+            files.push(p);
+        }
+    }
+    Ok(files)
+}

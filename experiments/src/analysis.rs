@@ -1,0 +1,284 @@
+//! Power-law analysis of a run and of its command, with the powerlaw library.
+
+use crate::conditions::{Condition, Kind};
+use crate::run::Record;
+use powerlaw::{Analysis, Options, Trajectory};
+use serde::Serialize;
+
+/// One regression's numbers, or why there is none.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FitNumbers {
+    pub beta: Option<f64>,
+    pub log_k: Option<f64>,
+    pub rho: Option<f64>,
+    pub n: Option<usize>,
+    /// The powerlaw error text when no fit could be made.
+    pub note: Option<String>,
+}
+
+impl FitNumbers {
+    fn from(r: &Result<Analysis, powerlaw::Error>) -> FitNumbers {
+        match r {
+            Ok(a) => FitNumbers {
+                beta: Some(a.fit.beta),
+                log_k: Some(a.fit.log_k),
+                rho: Some(a.fit.rho),
+                n: Some(a.fit.n),
+                note: None,
+            },
+            Err(e) => FitNumbers {
+                beta: None,
+                log_k: None,
+                rho: None,
+                n: None,
+                note: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// Samples dropped by the analysis, by reason.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Dropped {
+    pub transient: usize,
+    pub edge: usize,
+    pub slow: usize,
+    pub inflection: usize,
+}
+
+/// The record of one condition in results.json.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConditionResult {
+    pub condition: String,
+    pub kind: Kind,
+    pub workspace: String,
+    pub centre: [f64; 2],
+    pub orientation_deg: Option<f64>,
+    pub rate_hz: f64,
+    /// α of R* (1/cm); null for isometric runs, which use R.
+    pub alpha: Option<f64>,
+    pub beta: Option<f64>,
+    pub log_k: Option<f64>,
+    pub rho: Option<f64>,
+    pub n: Option<usize>,
+    pub n_total: usize,
+    pub dropped: Dropped,
+    /// Why the fit failed, if it did.
+    pub error: Option<String>,
+    /// Unit of the analysed trajectory: cm (hand) or N (force).
+    pub unit: String,
+    /// Start-up transient skipped (s): one cycle.
+    pub skip_s: f64,
+    /// The same fit with α = 0 (R instead of R*), for comparison.
+    pub alpha0: FitNumbers,
+    /// The same analysis of the command (the equilibrium path, in cm).
+    pub command: FitNumbers,
+    /// RMS distance (cm) between hand and equilibrium point after the first
+    /// cycle (movements), or RMS hand force (N, isometric).
+    pub tracking_rms: f64,
+    /// Peak tangential speed after the first cycle (cm/s or N/s).
+    pub peak_speed: f64,
+    /// Constant tangential speed of the command (cm/s).
+    pub command_speed: f64,
+    /// See planner::Cycle::closure_gap (m).
+    pub closure_gap: Option<f64>,
+}
+
+fn col(rec: &Record, name: &str) -> Result<Vec<f64>, String> {
+    rec.get(name)
+        .map(|c| c.to_vec())
+        .ok_or_else(|| format!("no column {name}"))
+}
+
+fn trajectory(rec: &Record, prefix: [&str; 6]) -> Result<Trajectory, String> {
+    Ok(Trajectory {
+        time: col(rec, "time")?,
+        x: col(rec, prefix[0])?,
+        y: col(rec, prefix[1])?,
+        vx: Some(col(rec, prefix[2])?),
+        vy: Some(col(rec, prefix[3])?),
+        ax: Some(col(rec, prefix[4])?),
+        ay: Some(col(rec, prefix[5])?),
+    })
+}
+
+/// The hand (or, isometric, the hand force) trajectory of a run, exact derivatives.
+pub fn output_trajectory(cond: &Condition, rec: &Record) -> Result<Trajectory, String> {
+    if cond.kind == Kind::Isometric {
+        trajectory(
+            rec,
+            [
+                "hand.force.x",
+                "hand.force.y",
+                "hand.force_derivative.x",
+                "hand.force_derivative.y",
+                "hand.force_second_derivative.x",
+                "hand.force_second_derivative.y",
+            ],
+        )
+    } else {
+        trajectory(
+            rec,
+            [
+                "hand.x",
+                "hand.y",
+                "hand.velocity.x",
+                "hand.velocity.y",
+                "hand.acceleration.x",
+                "hand.acceleration.y",
+            ],
+        )
+    }
+}
+
+/// The equilibrium path of a run (from the plan), exact derivatives.
+pub fn command_trajectory(rec: &Record) -> Result<Trajectory, String> {
+    trajectory(
+        rec,
+        [
+            "equilibrium.x",
+            "equilibrium.y",
+            "equilibrium.velocity.x",
+            "equilibrium.velocity.y",
+            "equilibrium.acceleration.x",
+            "equilibrium.acceleration.y",
+        ],
+    )
+}
+
+/// The analysis options of a condition: one cycle skipped, α per the paper
+/// for movements, force units and R (α = 0) for isometric runs.
+pub fn options(cond: &Condition) -> Options {
+    let mut o = if cond.kind == Kind::Isometric {
+        Options::force()
+    } else {
+        Options::default()
+    };
+    o.alpha = cond.alpha.unwrap_or(0.0);
+    o.skip = cond.period();
+    o
+}
+
+/// Options for the command (a hand path in metres, same α and skip).
+pub fn command_options(cond: &Condition) -> Options {
+    let mut o = Options {
+        alpha: cond.alpha.unwrap_or(0.0),
+        ..Options::default()
+    };
+    o.skip = cond.period();
+    o
+}
+
+/// Everything the report needs about one condition.
+pub struct Analysed {
+    pub result: ConditionResult,
+    pub analysis: Option<Analysis>,
+}
+
+/// Analyses a run of `cond`.
+pub fn analyse(
+    cond: &Condition,
+    rec: &Record,
+    closure_gap: Option<f64>,
+    command_speed_m_s: f64,
+) -> Result<Analysed, String> {
+    let traj = output_trajectory(cond, rec)?;
+    let opts = options(cond);
+    let main = powerlaw::analyse(&traj, &opts);
+    let mut o0 = opts.clone();
+    o0.alpha = 0.0;
+    let alpha0 = FitNumbers::from(&powerlaw::analyse(&traj, &o0));
+    let command = FitNumbers::from(&powerlaw::analyse(
+        &command_trajectory(rec)?,
+        &command_options(cond),
+    ));
+    let n_total = traj.len();
+    let (dropped, error, fit) = match &main {
+        Ok(a) => (
+            Dropped {
+                transient: a.fit.dropped_transient,
+                edge: a.fit.dropped_edge,
+                slow: a.fit.dropped_slow,
+                inflection: a.fit.dropped_inflection,
+            },
+            None,
+            Some(a.fit.clone()),
+        ),
+        Err(e) => (Dropped::default(), Some(e.to_string()), None),
+    };
+    // Tracking and speed after the first cycle.
+    let t = col(rec, "time")?;
+    let skip = cond.period();
+    let keep: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= skip - 1e-9).collect();
+    let scale = opts.length_scale;
+    let tracking_rms = if cond.kind == Kind::Isometric {
+        let (fx, fy) = (col(rec, "hand.force.x")?, col(rec, "hand.force.y")?);
+        rms(keep.iter().map(|&i| fx[i].hypot(fy[i])))
+    } else {
+        let (x, y) = (col(rec, "hand.x")?, col(rec, "hand.y")?);
+        let (ex, ey) = (col(rec, "equilibrium.x")?, col(rec, "equilibrium.y")?);
+        rms(keep
+            .iter()
+            .map(|&i| 100.0 * (x[i] - ex[i]).hypot(y[i] - ey[i])))
+    };
+    let (vx, vy) = (traj.vx.as_ref().unwrap(), traj.vy.as_ref().unwrap());
+    let peak_speed = keep
+        .iter()
+        .map(|&i| scale * vx[i].hypot(vy[i]))
+        .fold(0.0, f64::max);
+    let result = ConditionResult {
+        condition: cond.name.clone(),
+        kind: cond.kind,
+        workspace: cond.workspace.to_string(),
+        centre: cond.ellipse.centre,
+        orientation_deg: cond.orientation_deg,
+        rate_hz: cond.rate_hz,
+        alpha: cond.alpha,
+        beta: fit.as_ref().map(|f| f.beta),
+        log_k: fit.as_ref().map(|f| f.log_k),
+        rho: fit.as_ref().map(|f| f.rho),
+        n: fit.as_ref().map(|f| f.n),
+        n_total,
+        dropped,
+        error,
+        unit: opts.unit.clone(),
+        skip_s: skip,
+        alpha0,
+        command,
+        tracking_rms,
+        peak_speed,
+        command_speed: 100.0 * command_speed_m_s,
+        closure_gap,
+    };
+    Ok(Analysed {
+        result,
+        analysis: main.ok(),
+    })
+}
+
+fn rms(it: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for v in it {
+        s += v * v;
+        n += 1;
+    }
+    if n == 0 {
+        0.0
+    } else {
+        (s / n as f64).sqrt()
+    }
+}
+
+/// Mean and sample standard deviation.
+pub fn mean_sd(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / n;
+    if v.len() < 2 {
+        return (m, f64::NAN);
+    }
+    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+    (m, var.sqrt())
+}

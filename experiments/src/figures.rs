@@ -1,0 +1,178 @@
+//! SVG figures with plotters.
+
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One polyline of a figure.
+pub struct Line {
+    pub label: String,
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub color: RGBColor,
+    pub width: u32,
+}
+
+/// Distinct colours for up to 8 series.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// A light version of a colour, for the equilibrium (command) paths.
+pub fn light(c: RGBColor) -> RGBColor {
+    let mix = |v: u8| ((v as u16 + 2 * 255) / 3) as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+fn span(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = vals
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// An x–y plot with equal scales on both axes (paths in the plane).
+pub fn xy_equal(
+    path: &Path,
+    caption: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[Line],
+) -> Result<(), String> {
+    let (w, h) = (800u32, 700u32);
+    let (mut x0, mut x1) = span(lines.iter().flat_map(|l| l.xs.iter().copied()));
+    let (mut y0, mut y1) = span(lines.iter().flat_map(|l| l.ys.iter().copied()));
+    // Plot area is about (w - 110) × (h - 110) pixels; match its aspect.
+    let aspect = (w - 110) as f64 / (h - 110) as f64;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let mut sx = (x1 - x0).max(1e-9) * 1.1;
+    let mut sy = (y1 - y0).max(1e-9) * 1.1;
+    if sx / sy < aspect {
+        sx = sy * aspect;
+    } else {
+        sy = sx / aspect;
+    }
+    x0 = cx - 0.5 * sx;
+    x1 = cx + 0.5 * sx;
+    y0 = cy - 0.5 * sy;
+    y1 = cy + 0.5 * sy;
+    let root = SVGBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .draw()
+        .map_err(err)?;
+    for l in lines {
+        let style = ShapeStyle::from(&l.color).stroke_width(l.width);
+        let series = chart
+            .draw_series(LineSeries::new(
+                l.xs.iter().copied().zip(l.ys.iter().copied()),
+                style,
+            ))
+            .map_err(err)?;
+        if !l.label.is_empty() {
+            let c = l.color;
+            series
+                .label(l.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// V and R (log scale) against time, in two panels.
+pub fn speed_and_radius(
+    path: &Path,
+    caption: &str,
+    unit: &str,
+    time: &[f64],
+    v: &[f64],
+    r: &[f64],
+    skip: f64,
+) -> Result<(), String> {
+    let root = SVGBackend::new(path, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(caption, ("sans-serif", 18)).map_err(err)?;
+    let panels = root.split_evenly((2, 1));
+    let (t0, t1) = span(time.iter().copied());
+    let (_, vmax) = span(v.iter().copied());
+    let mut top = ChartBuilder::on(&panels[0])
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, 0.0..vmax * 1.05)
+        .map_err(err)?;
+    top.configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(format!("V ({unit}/s)"))
+        .draw()
+        .map_err(err)?;
+    top.draw_series(LineSeries::new(
+        time.iter().copied().zip(v.iter().copied()),
+        &PALETTE[0],
+    ))
+    .map_err(err)?;
+    top.draw_series(LineSeries::new(
+        vec![(skip, 0.0), (skip, vmax * 1.05)],
+        &BLACK.mix(0.4),
+    ))
+    .map_err(err)?;
+    let rr: Vec<(f64, f64)> = time
+        .iter()
+        .copied()
+        .zip(r.iter().copied())
+        .filter(|(_, r)| r.is_finite() && *r > 0.0)
+        .map(|(t, r)| (t, r.min(1e4)))
+        .collect();
+    let (rlo, rhi) = span(rr.iter().map(|p| p.1));
+    let mut bottom = ChartBuilder::on(&panels[1])
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, (rlo.max(1e-3) * 0.9..rhi * 1.1).log_scale())
+        .map_err(err)?;
+    bottom
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(format!("R ({unit}, log scale, clipped at 1e4)"))
+        .draw()
+        .map_err(err)?;
+    bottom
+        .draw_series(LineSeries::new(rr, &PALETTE[1]))
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}

@@ -1,0 +1,160 @@
+//! results.json and results.md.
+
+use crate::analysis::{mean_sd, ConditionResult};
+use crate::conditions::Kind;
+use std::fmt::Write;
+
+fn f(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.digits$}"),
+        _ => "—".into(),
+    }
+}
+
+fn ms(v: &[f64], digits: usize) -> String {
+    let (m, s) = mean_sd(v);
+    if v.is_empty() {
+        return "—".into();
+    }
+    format!("{m:.digits$} ± {s:.digits$}")
+}
+
+fn command_cell(r: &ConditionResult) -> String {
+    match (r.command.beta, &r.command.note) {
+        (Some(b), _) => format!("β = {b:.3}, ρ = {}", f(r.command.rho, 3)),
+        (None, Some(n)) => {
+            if n.contains("speed is constant") {
+                "no fit: constant speed".into()
+            } else if n.contains("curvature is constant") {
+                "no fit: constant curvature".into()
+            } else {
+                format!("no fit: {n}")
+            }
+        }
+        _ => "—".into(),
+    }
+}
+
+/// The Markdown report: Table 1 (per rate, the 8 ellipses), every condition,
+/// circles and isometric runs.
+pub fn markdown(results: &[ConditionResult], plant: &str, wall_s: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Power-law reproduction (Gribble & Ostry 1996)\n");
+    let _ = writeln!(s, "Plant: {plant}. Wall time of the run: {wall_s:.2} s.\n");
+    let _ = writeln!(
+        s,
+        "Fit ln V = ln K + β ln R*, V in cm/s, R* = R/(1+αR) in cm (isometric: force in N, \
+         R without α), natural logs, first cycle skipped, exact derivatives from the FMU outputs.\n"
+    );
+    let _ = writeln!(
+        s,
+        "## Table 1: ellipses, mean ± SD over the 8 conditions of each rate\n"
+    );
+    let _ = writeln!(s, "| rate (Hz) | α (1/cm) | n | β | ln K | ρ |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for rate in [0.6, 0.8] {
+        let rows: Vec<&ConditionResult> = results
+            .iter()
+            .filter(|r| r.kind == Kind::Ellipse && (r.rate_hz - rate).abs() < 1e-9)
+            .collect();
+        let get = |g: fn(&ConditionResult) -> Option<f64>| -> Vec<f64> {
+            rows.iter().filter_map(|r| g(r)).collect()
+        };
+        let betas = get(|r| r.beta);
+        let _ = writeln!(
+            s,
+            "| {rate:.1} | {} | {} of {} | {} | {} | {} |",
+            f(rows.first().and_then(|r| r.alpha), 2),
+            betas.len(),
+            rows.len(),
+            ms(&betas, 3),
+            ms(&get(|r| r.log_k), 3),
+            ms(&get(|r| r.rho), 3)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nSame fits with α = 0 (R instead of R*), for comparison:\n"
+    );
+    let _ = writeln!(s, "| rate (Hz) | β (α = 0) | ln K (α = 0) | ρ (α = 0) |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    for rate in [0.6, 0.8] {
+        let rows: Vec<&ConditionResult> = results
+            .iter()
+            .filter(|r| r.kind == Kind::Ellipse && (r.rate_hz - rate).abs() < 1e-9)
+            .collect();
+        let b: Vec<f64> = rows.iter().filter_map(|r| r.alpha0.beta).collect();
+        let k: Vec<f64> = rows.iter().filter_map(|r| r.alpha0.log_k).collect();
+        let p: Vec<f64> = rows.iter().filter_map(|r| r.alpha0.rho).collect();
+        let _ = writeln!(
+            s,
+            "| {rate:.1} | {} | {} | {} |",
+            ms(&b, 3),
+            ms(&k, 3),
+            ms(&p, 3)
+        );
+    }
+
+    let _ = writeln!(s, "\n## Every condition\n");
+    let _ = writeln!(
+        s,
+        "| condition | α | β | ln K | ρ | n | dropped (transient/edge/slow/inflection) | \
+         peak V | tracking RMS | command |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for r in results {
+        let unit = if r.kind == Kind::Isometric { "N" } else { "cm" };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {}/{}/{}/{} | {:.1} {unit}/s | {:.2} {unit} | {} |",
+            r.condition,
+            match r.alpha {
+                Some(a) => format!("{a}"),
+                None => "R".into(),
+            },
+            f(r.beta, 3),
+            f(r.log_k, 3),
+            f(r.rho, 3),
+            r.n.map_or("—".into(), |n| n.to_string()),
+            r.dropped.transient,
+            r.dropped.edge,
+            r.dropped.slow,
+            r.dropped.inflection,
+            r.peak_speed,
+            r.tracking_rms,
+            command_cell(r)
+        );
+        if let Some(e) = &r.error {
+            let _ = writeln!(s, "|  | fit failed: {e} |||||||||");
+        }
+    }
+
+    for (kind, title) in [(Kind::Circle, "Circles"), (Kind::Isometric, "Isometric")] {
+        let _ = writeln!(s, "\n## {title}\n");
+        let _ = writeln!(
+            s,
+            "| condition | β | ln K | ρ | β (α = 0) | ρ (α = 0) | command |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        for r in results.iter().filter(|r| r.kind == kind) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                r.condition,
+                f(r.beta, 3),
+                f(r.log_k, 3),
+                f(r.rho, 3),
+                f(r.alpha0.beta, 3),
+                f(r.alpha0.rho, 3),
+                command_cell(r)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\n\"tracking RMS\": RMS distance between the hand and the equilibrium point \
+         (isometric: RMS hand force). \"command\": the same analysis of the equilibrium \
+         path itself (constant tangential speed by construction)."
+    );
+    s
+}
