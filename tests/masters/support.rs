@@ -1,0 +1,427 @@
+//! Shared by the tests/masters_*.rs tests (included with `#[path]`): the
+//! venv with the masters, the packaged FMU, the planned ellipse, and the
+//! reference run of the same inputs through `lambda_arm::model::Simulator`.
+//!
+//! The input semantics are reproduced operation for operation (see
+//! tests/masters/lambda_table.py for the Python side), so a master that
+//! drives the FMU correctly agrees with the reference to the last bit or so.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use lambda_arm::model::{Inputs, Parameters, Simulator, MUSCLE_NAMES};
+use lambda_arm::variables;
+
+pub const MUSCLES: usize = 6;
+
+/// The venv `./test.sh` creates (`$LAMBDA_ARM_VENV`, else `.venv` in the checkout).
+pub fn venv() -> PathBuf {
+    match std::env::var_os("LAMBDA_ARM_VENV") {
+        Some(v) if !v.is_empty() => PathBuf::from(v),
+        _ => Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv"),
+    }
+}
+
+/// A program of the venv; fails (never skips) when it is missing.
+pub fn venv_bin(name: &str) -> PathBuf {
+    let p = venv().join("bin").join(name);
+    assert!(
+        p.is_file(),
+        "{} is missing: run ./test.sh (it creates the venv with the masters of \
+         tests/masters/requirements.txt)",
+        p.display()
+    );
+    p
+}
+
+/// Checks that `module` imports in the venv's Python and returns its version;
+/// fails with the pip package to install when it does not.
+pub fn require_module(module: &str, pip_name: &str) -> String {
+    let python = venv_bin("python");
+    let code = format!(
+        "import importlib.metadata as m, {module}; print(m.version('{pip_name}'))"
+    );
+    let out = Command::new(&python)
+        .args(["-c", &code])
+        .output()
+        .unwrap_or_else(|e| panic!("running {}: {e}", python.display()));
+    assert!(
+        out.status.success(),
+        "the master {pip_name} (Python module {module}) is not installed in {}: \
+         run ./test.sh (it installs tests/masters/requirements.txt)\n{}",
+        venv().display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+/// The FMU under test, built and packaged once per test process.
+pub fn fmu() -> PathBuf {
+    fmu::build_default_fmu().unwrap_or_else(|e| panic!("building the FMU: {e}"))
+}
+
+/// Runs a command; panics with its output unless it exits 0.
+pub fn run(cmd: &mut Command) -> Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("running {cmd:?}: {e}"));
+    if !out.status.success() {
+        panic!(
+            "{cmd:?} failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    out
+}
+
+/// A fresh scratch directory for one test (under cargo's target tmp dir).
+pub fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("masters-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn script(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/masters")
+        .join(name)
+}
+
+/// The planned ellipse every master runs: the `plan` CLI's λ(t) CSV and the
+/// posture it starts from.
+pub struct Plan {
+    pub csv: PathBuf,
+    pub times: Vec<f64>,
+    /// λ per row, in `MUSCLE_NAMES` order.
+    pub lambda: Vec<[f64; MUSCLES]>,
+    /// Start values the masters set: the initial posture of the plan.
+    pub start: Vec<(String, f64)>,
+}
+
+/// The ellipse: the paper's first condition (centre (-0.20, 0.35) m, axes
+/// 0.20 x 0.10 m, major axis along x, 0.8 Hz, 36 via points), 10 s.
+pub const PLAN_ARGS: &[&str] = &[
+    "ellipse",
+    "--centre=-0.20,0.35",
+    "--axes",
+    "0.20,0.10",
+    "--orientation-deg",
+    "0",
+    "--rate-hz",
+    "0.8",
+    "--via-points",
+    "36",
+    "--duration",
+    "10",
+];
+pub const STOP: f64 = 10.0;
+
+/// Builds the planner's `plan` binary (same cargo, target dir and profile as
+/// the FMU) and runs it once per process.
+pub fn plan() -> &'static Plan {
+    static PLAN: OnceLock<Plan> = OnceLock::new();
+    PLAN.get_or_init(|| {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let target = fmu::target_dir();
+        run(Command::new(cargo)
+            .current_dir(fmu::workspace_root())
+            .args(["build", "--release", "-p", "planner", "--bin", "plan"])
+            .arg("--target-dir")
+            .arg(&target));
+        let exe = target.join("release").join("plan");
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("masters-plan-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let csv = dir.join("ellipse.csv");
+        let out = run(Command::new(&exe)
+            .args(PLAN_ARGS)
+            .arg("--out")
+            .arg(&csv)
+            .arg("--json"));
+        let json = String::from_utf8_lossy(&out.stdout).to_string();
+        let start = ["initial.shoulder.angle", "initial.elbow.angle"]
+            .iter()
+            .map(|k| (k.to_string(), json_number(&json, k)))
+            .collect();
+        let (header, rows) = read_csv(&csv);
+        assert_eq!(header[0], "time", "{header:?}");
+        let cols: Vec<usize> = MUSCLE_NAMES
+            .iter()
+            .map(|m| {
+                let name = format!("{m}.lambda");
+                header
+                    .iter()
+                    .position(|h| *h == name)
+                    .unwrap_or_else(|| panic!("{name} not in the plan's header {header:?}"))
+            })
+            .collect();
+        let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        let lambda = rows
+            .iter()
+            .map(|r| std::array::from_fn(|i| r[cols[i]]))
+            .collect();
+        assert!(
+            *times.last().unwrap() >= STOP - 1e-9,
+            "the plan ends at {} s",
+            times.last().unwrap()
+        );
+        Plan {
+            csv,
+            times,
+            lambda,
+            start,
+        }
+    })
+}
+
+/// `"key":number` out of the plan's one-line JSON summary.
+fn json_number(json: &str, key: &str) -> f64 {
+    let pat = format!("\"{key}\":");
+    let at = json
+        .find(&pat)
+        .unwrap_or_else(|| panic!("{key} not in {json}"))
+        + pat.len();
+    let rest = &json[at..];
+    let end = rest
+        .find(|c: char| c == ',' || c == '}')
+        .unwrap_or(rest.len());
+    rest[..end]
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} in {json}"))
+}
+
+impl Plan {
+    /// `--start NAME=VALUE` arguments of the Python scripts (`{:?}` round-trips).
+    pub fn start_args(&self) -> Vec<String> {
+        self.start
+            .iter()
+            .flat_map(|(k, v)| ["--start".to_string(), format!("{k}={v:?}")])
+            .collect()
+    }
+
+    /// λ(t) as fmpy's `Input.interpolate` computes it (lambda_table.value_at).
+    pub fn value_at(&self, t: f64) -> [f64; MUSCLES] {
+        let ts = &self.times;
+        let i0 = ts.partition_point(|x| *x < t);
+        if i0 == 0 {
+            return self.lambda[0];
+        }
+        if i0 == ts.len() {
+            return self.lambda[ts.len() - 1];
+        }
+        let (t0, t1) = (ts[i0 - 1], ts[i0]);
+        let w0 = (t1 - t) / (t1 - t0);
+        let w1 = 1.0 - w0;
+        std::array::from_fn(|k| w0 * self.lambda[i0 - 1][k] + w1 * self.lambda[i0][k])
+    }
+
+    /// fmpy's derivative for `set_input_derivatives=True`: the slope of the
+    /// segment left of the left `searchsorted` index, so at a via point the
+    /// slope of the segment that *ends* there; 0 outside the table.
+    pub fn fmpy_rate_at(&self, t: f64) -> [f64; MUSCLES] {
+        let ts = &self.times;
+        let i0 = ts.partition_point(|x| *x < t);
+        if i0 == 0 || i0 == ts.len() {
+            return [0.0; MUSCLES];
+        }
+        let dt = ts[i0] - ts[i0 - 1];
+        std::array::from_fn(|k| (self.lambda[i0][k] - self.lambda[i0 - 1][k]) / dt)
+    }
+
+    /// The slope of the segment [t_k, t_k+1) that holds t
+    /// (lambda_table.rate_at, planner::Plan::lambda_rate_at).
+    pub fn rate_at(&self, t: f64) -> [f64; MUSCLES] {
+        let ts = &self.times;
+        let n = ts.len();
+        if n < 2 || t < ts[0] || t >= ts[n - 1] {
+            return [0.0; MUSCLES];
+        }
+        let k = ts.partition_point(|x| *x <= t).saturating_sub(1).min(n - 2);
+        let dt = ts[k + 1] - ts[k];
+        std::array::from_fn(|i| (self.lambda[k + 1][i] - self.lambda[k][i]) / dt)
+    }
+}
+
+/// How the master feeds λ over a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Semantics {
+    /// λ(t_n) held over the step (no input derivatives).
+    Hold,
+    /// λ(t_n) plus `rate_at(t_n)` as first-order input derivative.
+    PlannerRate,
+    /// λ(t_n) plus `fmpy_rate_at(t_n)` (fmpy `set_input_derivatives=True`).
+    FmpyRate,
+    /// λ(t_{n-1}) held over step n: the semantics of a master that lags one
+    /// step (used to show the comparison would catch it).
+    HoldLagged,
+}
+
+/// The communication step size a master passes to fmi2DoStep for step n.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Step {
+    /// `grid[n + 1] - grid[n]` (fmpy: points are start + n * interval).
+    Difference,
+    /// The same h every step (a hand-written loop).
+    Constant(f64),
+    /// libcosim: time is integer nanoseconds, converted to seconds as
+    /// `ns as f64 / 1e9` (std::chrono::duration<double>), and h is
+    /// `to_double(t + dt) - to_double(t)` for `dt` of this many ns.
+    Nanos(i64),
+}
+
+/// The reference run: the plant of the FMU (default parameters, the plan's
+/// start values), started at rest at t = 0 with λ(0), then one `advance` per
+/// communication step. `grid` holds the communication points t_0 = 0 ..
+/// t_N at which the master evaluates λ; `step` says which h it passes.
+/// Returns the hand position at every communication point.
+pub fn reference(plan: &Plan, grid: &[f64], step: Step, sem: Semantics) -> Vec<[f64; 2]> {
+    let mut p = Parameters::default();
+    for (name, value) in &plan.start {
+        let v = variables::by_name(name).unwrap_or_else(|| panic!("no variable {name}"));
+        assert!(
+            variables::set_parameter(&mut p, v.field, *value),
+            "{name} is not a parameter"
+        );
+    }
+    let mut u: Inputs = variables::default_inputs();
+    u.lambda = plan.value_at(grid[0]);
+    let mut sim = Simulator::new(&p, &u, grid[0]).expect("the reference simulator starts");
+    let mut hand = vec![sim.outputs().hand];
+    for n in 0..grid.len() - 1 {
+        let t = grid[n];
+        let tin = if sem == Semantics::HoldLagged && n > 0 {
+            grid[n - 1]
+        } else {
+            t
+        };
+        let mut u = *sim.inputs();
+        u.lambda = plan.value_at(tin);
+        sim.set_inputs(&u);
+        let rates = match sem {
+            Semantics::Hold | Semantics::HoldLagged => None,
+            Semantics::PlannerRate => Some(plan.rate_at(t)),
+            Semantics::FmpyRate => Some(plan.fmpy_rate_at(t)),
+        };
+        if let Some(r) = rates {
+            let mut ir = *sim.input_rates();
+            ir.lambda = r;
+            sim.set_input_rates(&ir);
+        }
+        let h = match step {
+            Step::Difference => grid[n + 1] - t,
+            Step::Constant(h) => h,
+            Step::Nanos(dt) => {
+                let ns = |k: usize| (k as i64 * dt) as f64 / 1e9;
+                ns(n + 1) - ns(n)
+            }
+        };
+        sim.advance(h)
+            .unwrap_or_else(|e| panic!("reference run at t = {t}: {e}"));
+        hand.push(sim.outputs().hand);
+    }
+    hand
+}
+
+/// A CSV of numbers with a header line (quotes around names are dropped).
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap_or_else(|| panic!("{} is empty", path.display()))
+        .split(',')
+        .map(|s| s.trim().trim_matches('"').to_string())
+        .collect();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|s| {
+                    s.trim()
+                        .parse::<f64>()
+                        .unwrap_or_else(|_| panic!("{}: bad number in {l}", path.display()))
+                })
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+pub fn column(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("{name} not in {header:?}"))
+}
+
+/// Largest |Δhand| (max over x and y) between two runs sampled alike.
+pub fn worst_difference(a: &[[f64; 2]], b: &[[f64; 2]]) -> (f64, usize) {
+    assert_eq!(a.len(), b.len());
+    let mut worst = (0.0, 0);
+    for (k, (p, q)) in a.iter().zip(b).enumerate() {
+        let e = (p[0] - q[0]).abs().max((p[1] - q[1]).abs());
+        if e > worst.0 || e.is_nan() {
+            worst = (e, k);
+        }
+    }
+    worst
+}
+
+/// Asserts the master's hand path agrees with the reference within `tol` at
+/// every communication point, that the arm really moved, and that the
+/// alternative semantics `wrong` would have been caught (its distance from
+/// the reference is far above `tol`). Returns the worst difference.
+pub fn assert_agrees(
+    master: &str,
+    times: &[f64],
+    got: &[[f64; 2]],
+    want: &[[f64; 2]],
+    wrong: &[[f64; 2]],
+    tol: f64,
+) -> f64 {
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "{master}: {} samples, the reference has {}",
+        got.len(),
+        want.len()
+    );
+    let (worst, k) = worst_difference(got, want);
+    assert!(
+        worst <= tol,
+        "{master}: at t = {} the hand is ({}, {}), the Rust reference says ({}, {}): \
+         |Δ| = {worst:e} m > {tol:e} m",
+        times[k],
+        got[k][0],
+        got[k][1],
+        want[k][0],
+        want[k][1]
+    );
+    let path: f64 = want
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    assert!(path > 1.0, "{master}: the hand travelled only {path} m");
+    let (gap, _) = worst_difference(wrong, want);
+    assert!(
+        gap > 1e3 * tol,
+        "{master}: the tolerance {tol:e} m cannot tell the input semantics apart \
+         (the wrong ones are only {gap:e} m away)"
+    );
+    eprintln!(
+        "{master}: {} samples over {} s, worst |Δhand| vs Rust = {worst:e} m \
+         (tolerance {tol:e} m; the wrong input semantics would be {gap:e} m off); \
+         hand path {path:.3} m",
+        got.len(),
+        times[times.len() - 1]
+    );
+    worst
+}

@@ -1,0 +1,99 @@
+//! DNV's libcosim (libcosimpy 0.0.6) as the master: two instances of
+//! LambdaArm.fmu in one fixed-step execution run 10 s of the planner's
+//! ellipse (tests/masters/libcosim_ellipse.py), and their hand paths are
+//! compared with each other and with the plant run directly in Rust.
+//!
+//! libcosimpy lives in the venv of `./test.sh` (tests/masters/requirements.txt);
+//! without it this test fails.
+
+#[path = "masters/support.rs"]
+mod support;
+
+use std::process::Command;
+
+use support::{assert_agrees, column, plan, read_csv, reference, script, Semantics, Step};
+
+const DT: f64 = 0.001;
+const STEPS: usize = 10_000;
+
+/// The one message libcosim's FMI Library (FMIL) logs at error level on a
+/// correct FMU: it asks for a start value on the independent variable `time`,
+/// which FMI 2.0 forbids (fmi-library issue #21, fixed upstream in PR #129;
+/// libcosimpy issue #12). The FMU is right; any other error line fails.
+const FMIL_INDEPENDENT_START: &str =
+    "[FMI Library: FMI2XML] Start attribute is required for this causality, variability and initial combination";
+
+/// What libcosim does with the inputs: `CosimExecution.from_step_size(1 ms)`
+/// is a fixed-step algorithm on integer nanoseconds; each fmi2DoStep gets
+/// t_n = (n * 1_000_000) as f64 / 1e9 and h = t_{n+1} - t_n computed the
+/// same way (so h wanders by an ulp around 0.001: with h = 0.001 exactly the
+/// reference is 1.6e-13 m off, with libcosim's h it agrees bit for bit, which
+/// is how this was found out). libcosim never calls
+/// fmi2SetRealInputDerivatives, so the λ the override manipulator sets before
+/// step n, λ(t_n) from the table, is held over the step (zero-order hold).
+/// It instantiates the slaves on the calling thread and steps them on its
+/// worker threads, two instances at once here.
+///
+/// Tolerance 1e-12 m: the same held inputs and the same h, so the runs should
+/// agree to the last bit (they do); a one-step lag in applying λ (the classic
+/// master-side mistake) would be ~1e-5 m off and is checked to be caught. The
+/// two instances must agree exactly (no state shared between instances).
+#[test]
+fn libcosim_runs_two_instances_of_the_ellipse_like_the_rust_plant() {
+    const TOL: f64 = 1e-12;
+    let version = support::require_module("libcosimpy", "libcosimpy");
+    let fmu = support::fmu();
+    let python = support::venv_bin("python");
+    let plan = plan();
+    let dir = support::scratch("libcosim");
+    let out_csv = dir.join("cosim.csv");
+    let out = support::run(
+        Command::new(&python)
+            .arg(script("libcosim_ellipse.py"))
+            .arg(&fmu)
+            .arg(&plan.csv)
+            .arg(&out_csv)
+            .args(plan.start_args())
+            .args(["--stop", "10", "--step-ns", "1000000", "--instances", "2"]),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("[error]") || l.contains("[fatal]"))
+        .filter(|l| !l.contains(FMIL_INDEPENDENT_START))
+        .collect();
+    assert!(errors.is_empty(), "libcosim logged errors:\n{}", errors.join("\n"));
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        summary.contains("\"end_time_ns\": 10000000000") && summary.contains("\"error_code\": 0"),
+        "{summary}"
+    );
+
+    let (header, rows) = read_csv(&out_csv);
+    let it = column(&header, "time");
+    let arm = |k: usize| -> Vec<[f64; 2]> {
+        let (ix, iy) = (
+            column(&header, &format!("arm{k}.hand.x")),
+            column(&header, &format!("arm{k}.hand.y")),
+        );
+        rows.iter().map(|r| [r[ix], r[iy]]).collect()
+    };
+    let (arm0, arm1) = (arm(0), arm(1));
+    assert_eq!(arm0, arm1, "two instances in one execution disagree");
+    assert_eq!(rows.len(), STEPS, "one row after each step");
+    let times: Vec<f64> = rows.iter().map(|r| r[it]).collect();
+
+    let grid: Vec<f64> = (0..=STEPS).map(|n| n as f64 * DT).collect();
+    assert_eq!(times, grid[1..]);
+    let want = reference(plan, &grid, Step::Nanos(1_000_000), Semantics::Hold);
+    let lagged = reference(plan, &grid, Step::Nanos(1_000_000), Semantics::HoldLagged);
+    assert_agrees(
+        &format!("libcosim {version}"),
+        &times,
+        &arm0,
+        &want[1..],
+        &lagged[1..],
+        TOL,
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
