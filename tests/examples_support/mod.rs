@@ -373,7 +373,7 @@ impl<'a> Inst<'a> {
         let guid = CString::new(guid(dir)).unwrap();
         let uri = CString::new(format!("file://{}/resources", dir.display())).unwrap();
         let c = unsafe {
-            (api.instantiate)(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &*cb, 0, 0)
+            (api.instantiate)(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &*cb, 0, 1)
         };
         assert!(!c.is_null(), "fmi2Instantiate returned NULL: {}", sink.last());
         Inst {
