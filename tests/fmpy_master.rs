@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use lambda_arm::model::{Parameters, Simulator, MUSCLE_NAMES};
+use lambda_arm::model::{InputRates, Parameters, Simulator, MUSCLE_NAMES};
 use lambda_arm::variables::{self, Causality};
 
 fn venv() -> PathBuf {
@@ -112,27 +112,116 @@ fn input_table() -> Vec<(f64, [f64; 6])> {
 
 /// fmpy's `Input.interpolate` for a continuous input, operation for
 /// operation (so the floating-point values agree exactly): numpy's
-/// `searchsorted(t, time)` (left), hold before the first and after the last
-/// sample, else `w0 = (t1 - time) / (t1 - t0)`, `w1 = 1 - w0`,
-/// `v = w0 v0 + w1 v1`. (The table has no repeated times, so fmpy's event
-/// branch never applies.)
-fn fmpy_interpolate(table: &[(f64, [f64; 6])], time: f64) -> [f64; 6] {
+/// `searchsorted(t, time)` (left); before the first and after the last sample
+/// the end value with derivative 0; else `w0 = (t1 - time) / (t1 - t0)`,
+/// `w1 = 1 - w0`, `v = w0 v0 + w1 v1` and derivative `(v1 - v0) / (t1 - t0)`
+/// (at a knot: the segment to its left). The table has no repeated times, so
+/// fmpy's event branch never applies. Returns (value, derivative).
+fn fmpy_interpolate(table: &[(f64, [f64; 6])], time: f64) -> ([f64; 6], [f64; 6]) {
     let i0 = table.partition_point(|(t, _)| *t < time);
     if i0 == 0 {
-        return table[0].1;
+        return (table[0].1, [0.0; 6]);
     }
     if i0 == table.len() {
-        return table[table.len() - 1].1;
+        return (table[table.len() - 1].1, [0.0; 6]);
     }
     let (t0, v0) = table[i0 - 1];
     let (t1, v1) = table[i0];
     let w0 = (t1 - time) / (t1 - t0);
     let w1 = 1.0 - w0;
     let mut v = [0.0; 6];
+    let mut d = [0.0; 6];
     for k in 0..6 {
         v[k] = w0 * v0[k] + w1 * v1[k];
+        d[k] = (v1[k] - v0[k]) / (t1 - t0);
     }
-    v
+    (v, d)
+}
+
+/// The input table as CSV: time + the six `<muscle>.lambda` columns, in
+/// `{:?}` form, which round-trips (numpy parses back the very same doubles).
+fn input_csv(table: &[(f64, [f64; 6])]) -> String {
+    let mut csv = String::from("time");
+    for m in MUSCLE_NAMES {
+        csv.push_str(&format!(",{m}.lambda"));
+    }
+    csv.push('\n');
+    for (t, v) in table {
+        csv.push_str(&format!("{t:?}"));
+        for x in v {
+            csv.push_str(&format!(",{x:?}"));
+        }
+        csv.push('\n');
+    }
+    csv
+}
+
+/// The plant run directly in Rust, stepped as fmpy steps it: communication
+/// points `0 + n * DT`, step sizes their differences, λ (and with
+/// `derivatives`, its rate over the step) from [`fmpy_interpolate`] at each
+/// step's start. Returns the hand position at t = 0 and after every step.
+fn rust_run(table: &[(f64, [f64; 6])], derivatives: bool) -> Vec<[f64; 2]> {
+    let params = Parameters::default();
+    let mut sim = Simulator::new(&params, &variables::default_inputs(), 0.0).unwrap();
+    let mut hand = vec![sim.outputs().hand];
+    let mut time = 0.0_f64;
+    for n in 0..STOP_STEPS {
+        let (v, d) = fmpy_interpolate(table, time);
+        let mut u = *sim.inputs();
+        u.lambda = v;
+        sim.set_inputs(&u);
+        if derivatives {
+            sim.set_input_rates(&InputRates {
+                lambda: d,
+                ..InputRates::default()
+            });
+        }
+        let next = 0.0 + (n + 1) as f64 * DT;
+        sim.advance(next - time).unwrap();
+        time = next;
+        hand.push(sim.outputs().hand);
+    }
+    hand
+}
+
+/// Compares hand.x/y of a CSV written by fmpy (or a script using it) with the
+/// Rust run, asserting `tol` at every sample; returns the worst difference (m).
+fn compare_hand(csv: &str, hand: &[[f64; 2]], tol: f64) -> f64 {
+    let (header, rows) = parse_csv(csv);
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h == n)
+            .unwrap_or_else(|| panic!("{n} not in {header:?}"))
+    };
+    let (it, ix, iy) = (col("time"), col("hand.x"), col("hand.y"));
+    assert_eq!(rows.len(), STOP_STEPS + 1, "one row per step plus t = 0");
+    let mut worst = 0.0_f64;
+    for (k, row) in rows.iter().enumerate() {
+        let n = (row[it] / DT).round() as usize;
+        assert_eq!(n, k, "row {k} at t = {}", row[it]);
+        let err = (row[ix] - hand[n][0])
+            .abs()
+            .max((row[iy] - hand[n][1]).abs());
+        assert!(
+            err <= tol,
+            "t = {}: fmpy hand ({}, {}) vs Rust ({}, {}): {err:e} m",
+            row[it],
+            row[ix],
+            row[iy],
+            hand[n][0],
+            hand[n][1]
+        );
+        worst = worst.max(err);
+    }
+    // The comparison means something only if the arm moved.
+    let moved = (hand[STOP_STEPS][0] - hand[0][0]).hypot(hand[STOP_STEPS][1] - hand[0][1]);
+    assert!(moved > 5e-3, "the hand moved only {moved} m");
+    eprintln!(
+        "fmpy vs Rust: {} samples, worst |Δhand| = {worst:e} m, hand moved {moved:.4} m",
+        rows.len()
+    );
+    worst
 }
 
 fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -170,7 +259,9 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
 /// the same floating-point operations, so they should agree to the last bit;
 /// 1e-12 m (a picometre) leaves room for nothing but rounding, while any
 /// difference in input semantics (e.g. ramping instead of holding inside a
-/// step, or an off-by-one step) shows up at 1e-6 m or more.
+/// step, or an off-by-one step) is far larger: measured, ramping inside each
+/// step instead of holding gives up to 2e-5 m, and inputs one step early
+/// already 1.7e-12 m at t = 0.502 s, growing from there.
 #[test]
 fn fmpy_simulate_with_lambda_ramps_matches_the_rust_plant() {
     const TOL: f64 = 1e-12;
@@ -179,22 +270,9 @@ fn fmpy_simulate_with_lambda_ramps_matches_the_rust_plant() {
     let dir = scratch("simulate");
     let table = input_table();
 
-    let mut csv = String::from("time");
-    for m in MUSCLE_NAMES {
-        csv.push_str(&format!(",{m}.lambda"));
-    }
-    csv.push('\n');
-    for (t, v) in &table {
-        // `{:?}` round-trips: numpy parses back the very same doubles.
-        csv.push_str(&format!("{t:?}"));
-        for x in v {
-            csv.push_str(&format!(",{x:?}"));
-        }
-        csv.push('\n');
-    }
     let input = dir.join("in.csv");
     let output = dir.join("out.csv");
-    std::fs::write(&input, csv).unwrap();
+    std::fs::write(&input, input_csv(&table)).unwrap();
     run(Command::new(&fmpy)
         .arg("simulate")
         .arg(&fmu)
@@ -213,56 +291,8 @@ fn fmpy_simulate_with_lambda_ramps_matches_the_rust_plant() {
             "shoulder.angle",
             "elbow.angle",
         ]));
-    let (header, rows) = parse_csv(&std::fs::read_to_string(&output).unwrap());
-    let col = |n: &str| {
-        header
-            .iter()
-            .position(|h| h == n)
-            .unwrap_or_else(|| panic!("{n} not in {header:?}"))
-    };
-    let (it, ix, iy) = (col("time"), col("hand.x"), col("hand.y"));
-    assert_eq!(rows.len(), STOP_STEPS + 1, "one row per step plus t = 0");
-
-    // The same run in Rust.
-    let params = Parameters::default();
-    let mut sim = Simulator::new(&params, &variables::default_inputs(), 0.0).unwrap();
-    let mut hand = vec![sim.outputs().hand];
-    let mut time = 0.0_f64;
-    for n in 0..STOP_STEPS {
-        let mut u = *sim.inputs();
-        u.lambda = fmpy_interpolate(&table, time);
-        sim.set_inputs(&u);
-        let next = 0.0 + (n + 1) as f64 * DT;
-        sim.advance(next - time).unwrap();
-        time = next;
-        hand.push(sim.outputs().hand);
-    }
-
-    let mut worst = 0.0_f64;
-    for (k, row) in rows.iter().enumerate() {
-        let n = (row[it] / DT).round() as usize;
-        assert_eq!(n, k, "row {k} at t = {}", row[it]);
-        let err = (row[ix] - hand[n][0])
-            .abs()
-            .max((row[iy] - hand[n][1]).abs());
-        assert!(
-            err <= TOL,
-            "t = {}: fmpy hand ({}, {}) vs Rust ({}, {}): {err:e} m",
-            row[it],
-            row[ix],
-            row[iy],
-            hand[n][0],
-            hand[n][1]
-        );
-        worst = worst.max(err);
-    }
-    // The comparison means something only if the arm moved.
-    let moved = (hand[STOP_STEPS][0] - hand[0][0]).hypot(hand[STOP_STEPS][1] - hand[0][1]);
-    assert!(moved > 5e-3, "the hand moved only {moved} m");
-    eprintln!(
-        "fmpy vs Rust: {} samples, worst |Δhand| = {worst:e} m, hand moved {moved:.4} m",
-        rows.len()
-    );
+    let hand = rust_run(&table, false);
+    compare_hand(&std::fs::read_to_string(&output).unwrap(), &hand, TOL);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -279,4 +309,32 @@ fn fmpy_state_serialization_resumes_exactly() {
     assert!(report.contains("\"mismatches\": []"), "{report}");
     assert!(report.contains("\"steps_compared\": 5000"), "{report}");
     eprintln!("{report}");
+}
+
+/// canInterpolateInputs: the same λ table, with fmpy's interpolated value
+/// *and* first derivative set before every step
+/// (tests/python/fmpy_input_derivatives.py, fmi2SetRealInputDerivatives
+/// order 1), against the Rust plant ramping λ at that rate over each step.
+/// Tolerance 1e-12 m, as above: the same operations on both sides, while
+/// holding instead of ramping differs by up to 2e-5 m.
+#[test]
+fn fmpy_input_derivatives_ramp_inputs_like_the_rust_plant() {
+    const TOL: f64 = 1e-12;
+    let fmu = fmu();
+    let python = venv_bin("python");
+    let dir = scratch("derivatives");
+    let table = input_table();
+    let input = dir.join("in.csv");
+    let output = dir.join("out.csv");
+    std::fs::write(&input, input_csv(&table)).unwrap();
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/fmpy_input_derivatives.py");
+    run(Command::new(python)
+        .arg(script)
+        .arg(&fmu)
+        .arg(&input)
+        .arg(&output));
+    let hand = rust_run(&table, true);
+    compare_hand(&std::fs::read_to_string(&output).unwrap(), &hand, TOL);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
