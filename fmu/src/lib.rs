@@ -608,12 +608,22 @@ pub fn workspace_root() -> PathBuf {
 }
 
 /// The cargo target directory: `CARGO_TARGET_DIR` (relative to the workspace
-/// root) if set, else `<workspace>/target`.
+/// root) if set; else the target directory the running program was built
+/// into (the nearest ancestor of the executable, up to `<target>/<profile>/deps`,
+/// with cargo's `CACHEDIR.TAG`), so `cargo test --target-dir X` packages
+/// into X; else `<workspace>/target`.
 pub fn target_dir() -> PathBuf {
-    match std::env::var_os("CARGO_TARGET_DIR") {
-        Some(d) if !d.is_empty() => workspace_root().join(d),
-        _ => workspace_root().join("target"),
+    if let Some(d) = std::env::var_os("CARGO_TARGET_DIR").filter(|d| !d.is_empty()) {
+        return workspace_root().join(d);
     }
+    if let Ok(exe) = std::env::current_exe() {
+        for dir in exe.ancestors().skip(1).take(3) {
+            if dir.join("CACHEDIR.TAG").is_file() {
+                return dir.to_path_buf();
+            }
+        }
+    }
+    workspace_root().join("target")
 }
 
 /// Where [`build_default_fmu`] writes: `<target>/fmu/LambdaArm.fmu`.

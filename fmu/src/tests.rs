@@ -531,3 +531,20 @@ fn cosimulation_flags_are_the_fmi_layers_capabilities() {
         b(c.provides_directional_derivative)
     );
 }
+
+#[test]
+fn target_dir_is_the_one_this_test_was_built_into() {
+    if std::env::var_os("CARGO_TARGET_DIR").is_some() {
+        return; // then it is that directory, by definition
+    }
+    let exe = std::env::current_exe().unwrap();
+    let t = target_dir();
+    assert!(
+        exe.starts_with(&t),
+        "{} not under {}",
+        exe.display(),
+        t.display()
+    );
+    assert!(t.join("CACHEDIR.TAG").is_file());
+    assert_eq!(default_fmu_path(), t.join("fmu").join("LambdaArm.fmu"));
+}
