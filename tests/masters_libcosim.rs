@@ -36,7 +36,7 @@ const FMIL_INDEPENDENT_START: &str =
 ///
 /// Tolerance 1e-12 m: the same held inputs and the same h, so the runs should
 /// agree to the last bit (they do); a one-step lag in applying λ (the classic
-/// master-side mistake) would be ~1e-5 m off and is checked to be caught. The
+/// master-side mistake) would be up to 7.6e-4 m off and is checked to be caught. The
 /// two instances must agree exactly (no state shared between instances).
 #[test]
 fn libcosim_runs_two_instances_of_the_ellipse_like_the_rust_plant() {

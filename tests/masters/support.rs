@@ -222,19 +222,6 @@ impl Plan {
         std::array::from_fn(|k| w0 * self.lambda[i0 - 1][k] + w1 * self.lambda[i0][k])
     }
 
-    /// fmpy's derivative for `set_input_derivatives=True`: the slope of the
-    /// segment left of the left `searchsorted` index, so at a via point the
-    /// slope of the segment that *ends* there; 0 outside the table.
-    pub fn fmpy_rate_at(&self, t: f64) -> [f64; MUSCLES] {
-        let ts = &self.times;
-        let i0 = ts.partition_point(|x| *x < t);
-        if i0 == 0 || i0 == ts.len() {
-            return [0.0; MUSCLES];
-        }
-        let dt = ts[i0] - ts[i0 - 1];
-        std::array::from_fn(|k| (self.lambda[i0][k] - self.lambda[i0 - 1][k]) / dt)
-    }
-
     /// The slope of the segment [t_k, t_k+1) that holds t
     /// (lambda_table.rate_at, planner::Plan::lambda_rate_at).
     pub fn rate_at(&self, t: f64) -> [f64; MUSCLES] {
@@ -256,8 +243,6 @@ pub enum Semantics {
     Hold,
     /// λ(t_n) plus `rate_at(t_n)` as first-order input derivative.
     PlannerRate,
-    /// λ(t_n) plus `fmpy_rate_at(t_n)` (fmpy `set_input_derivatives=True`).
-    FmpyRate,
     /// λ(t_{n-1}) held over step n: the semantics of a master that lags one
     /// step (used to show the comparison would catch it).
     HoldLagged,
@@ -307,7 +292,6 @@ pub fn reference(plan: &Plan, grid: &[f64], step: Step, sem: Semantics) -> Vec<[
         let rates = match sem {
             Semantics::Hold | Semantics::HoldLagged => None,
             Semantics::PlannerRate => Some(plan.rate_at(t)),
-            Semantics::FmpyRate => Some(plan.fmpy_rate_at(t)),
         };
         if let Some(r) = rates {
             let mut ir = *sim.input_rates();
