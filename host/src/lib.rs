@@ -1003,3 +1003,66 @@ impl<'a> Instance<'a> {
         v
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g-1">
+  <CoSimulation modelIdentifier="Lib" canGetAndSetFMUstate="true"/>
+  <LogCategories><Category name="logA"/><Category name="logB"/></LogCategories>
+  <DefaultExperiment startTime="0" stopTime="2.5" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" causality="independent"><Real/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="1" causality="input"><Real start="0.5"/></ScalarVariable>
+    <ScalarVariable name="b" valueReference="0" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn parses_what_the_master_needs() {
+        let md = ModelDescription::parse(XML).unwrap();
+        assert_eq!(md.guid, "g-1");
+        assert_eq!(md.model_identifier, "Lib");
+        assert!(md.can_get_and_set_fmu_state && !md.can_serialize_fmu_state);
+        assert_eq!(md.log_categories, ["logA", "logB"]);
+        assert_eq!(md.default_experiment.stop_time, Some(2.5));
+        assert_eq!(md.variables.len(), 3);
+        let u = md.variable("u").unwrap();
+        assert_eq!((u.value_reference, u.var_type.as_str()), (1, "Real"));
+        assert_eq!(u.start.as_deref(), Some("0.5"));
+        let b = md.variable("b").unwrap();
+        assert_eq!(
+            (b.var_type.as_str(), b.causality.as_str()),
+            ("Boolean", "parameter")
+        );
+    }
+
+    #[test]
+    fn refuses_broken_descriptions() {
+        assert!(ModelDescription::parse("<x/>").is_err());
+        assert!(ModelDescription::parse(&XML.replace(" guid=\"g-1\"", "")).is_err());
+        assert!(ModelDescription::parse(
+            &XML.replace("valueReference=\"1\"", "valueReference=\"-1\"")
+        )
+        .is_err());
+        assert!(ModelDescription::parse(&XML.replace("<CoSimulation", "<ModelExchange")).is_err());
+    }
+
+    #[test]
+    fn unescapes_printf_escapes() {
+        assert_eq!(unescape("50%% ##r1##"), "50% #r1#");
+        assert_eq!(Status::from_raw(2), Status::Discard);
+        assert_eq!(Status::from_raw(9), Status::Invalid(9));
+    }
+
+    #[test]
+    fn a_temp_dir_is_removed_on_drop() {
+        let t = TempDir::new().unwrap();
+        let p = t.0.clone();
+        std::fs::write(p.join("f"), b"x").unwrap();
+        drop(t);
+        assert!(!p.exists());
+    }
+}
