@@ -69,7 +69,8 @@ fn fmpy_validates_the_fmu_and_lists_its_variables() {
     assert!(info.contains(&count), "expected {count:?} in\n{info}");
     assert!(info.contains("Co-Simulation"), "{info}");
     assert!(
-        info.contains(&fmu::guid()) || info.contains("LambdaArm"),
+        info.lines()
+            .any(|l| l.split_whitespace().collect::<Vec<_>>() == ["Model", "Name", "LambdaArm"]),
         "{info}"
     );
     // `fmpy info` lists the inputs and outputs, cutting names to 18

@@ -15,7 +15,9 @@ continuous inputs.)
 Writes OUT.csv: time, hand.x, hand.y after every step (repr: exact doubles).
 """
 
+import shutil
 import sys
+import tempfile
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -37,28 +39,32 @@ def main():
     vr_in = [vr[n] for n in names]
     vr_out = [vr["hand.x"], vr["hand.y"]]
 
-    fmu = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(fmu_path),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="derivatives",
-    )
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    rows = [(0.0, *fmu.getReal(vr_out))]
-    time = 0.0
-    for n in range(STEPS):
-        v, d = Input.interpolate(time=time, t=t, table=table)
-        fmu.setReal(vr_in, [float(x) for x in v])
-        fmu.setRealInputDerivatives(vr_in, [1] * len(vr_in), [float(x) for x in d])
-        nxt = 0.0 + (n + 1) * DT
-        fmu.doStep(currentCommunicationPoint=time, communicationStepSize=nxt - time)
-        time = nxt
-        rows.append((time, *fmu.getReal(vr_out)))
-    fmu.terminate()
-    fmu.freeInstance()
+    unzipdir = extract(fmu_path, unzipdir=tempfile.mkdtemp(prefix="lambda-arm-"))
+    try:
+        fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName="derivatives",
+        )
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        rows = [(0.0, *fmu.getReal(vr_out))]
+        time = 0.0
+        for n in range(STEPS):
+            v, d = Input.interpolate(time=time, t=t, table=table)
+            fmu.setReal(vr_in, [float(x) for x in v])
+            fmu.setRealInputDerivatives(vr_in, [1] * len(vr_in), [float(x) for x in d])
+            nxt = 0.0 + (n + 1) * DT
+            fmu.doStep(currentCommunicationPoint=time, communicationStepSize=nxt - time)
+            time = nxt
+            rows.append((time, *fmu.getReal(vr_out)))
+        fmu.terminate()
+        fmu.freeInstance()
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
     with open(out_path, "w") as f:
         f.write("time,hand.x,hand.y\n")
         for r in rows:
