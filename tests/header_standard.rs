@@ -41,13 +41,18 @@ fn cdylib_dir() -> PathBuf {
 }
 
 fn compile(source: &str, extra_includes: &[&Path], std: &str) {
+    compile_with("cc", &[], source, extra_includes, std)
+}
+
+fn compile_with(compiler: &str, pre: &[&str], source: &str, extra_includes: &[&Path], std: &str) {
     let out = std::env::temp_dir().join(format!(
         "lambda-arm-{}-{}",
         source.trim_end_matches(".c"),
         std::process::id()
     ));
-    let mut cmd = Command::new("cc");
-    cmd.arg(format!("-std={std}"))
+    let mut cmd = Command::new(compiler);
+    cmd.args(pre)
+        .arg(format!("-std={std}"))
         .args(["-Wall", "-Wextra", "-Werror", "-pedantic-errors"])
         .arg("-I")
         .arg(root().join("include"));
@@ -62,7 +67,7 @@ fn compile(source: &str, extra_includes: &[&Path], std: &str) {
         .arg("-llambda_arm");
     let output = cmd
         .output()
-        .unwrap_or_else(|e| panic!("cannot run cc (a C compiler must be on PATH): {e}"));
+        .unwrap_or_else(|e| panic!("cannot run {compiler} (it must be on PATH): {e}"));
     let _ = std::fs::remove_file(&out);
     assert!(
         output.status.success(),
@@ -83,4 +88,24 @@ fn our_header_agrees_with_the_standard_headers() {
 #[test]
 fn our_header_compiles_alone() {
     compile("header_alone.c", &[], "c99");
+}
+
+/// The header's `extern "C"` block (cpp_compat) under a C++ compiler, alone
+/// and after the standard headers. Skipped (with a note) where no `c++` is
+/// installed; the C tests above always run.
+#[test]
+fn our_header_works_from_cpp() {
+    if Command::new("c++").arg("--version").output().is_err() {
+        eprintln!("note: no c++ on PATH; the C++ check of LambdaArm.h is skipped");
+        return;
+    }
+    let std_dir = standard_headers();
+    compile_with(
+        "c++",
+        &["-x", "c++"],
+        "header_standard.c",
+        &[&std_dir],
+        "c++11",
+    );
+    compile_with("c++", &["-x", "c++"], "header_alone.c", &[], "c++11");
 }

@@ -43,4 +43,7 @@ CHECK(fmi2GetIntegerStatus)
 CHECK(fmi2GetBooleanStatus)
 CHECK(fmi2GetStringStatus)
 
-int main(void) { return check_fmi2DoStep == 0; }
+int main(void) {
+    fmi2DoStepTYPE *volatile p = check_fmi2DoStep;
+    return p == 0;
+}
