@@ -3,9 +3,9 @@
 #
 # 1. Installs the system tools the tests use, only where missing (C/C++
 #    compiler for the header and example tests, valgrind, python3 with venv).
-# 2. Creates .venv in the checkout with the pinned Python packages of
-#    tests/python/requirements.txt (fmpy and its dependencies), and re-installs
-#    them when that file changes.
+# 2. Creates .venv in the checkout with the pinned Python packages of every
+#    tests/*/requirements.txt (fmpy and the other FMI masters, with their
+#    dependencies), and re-installs them when one of those files changes.
 # 3. Runs every Rust test of the workspace in release, with LAMBDA_ARM_VENV
 #    pointing at the venv (tests that drive fmpy fail without it).
 set -euo pipefail
@@ -35,17 +35,26 @@ if ((${#missing[@]})); then
 fi
 
 # --- Python venv --------------------------------------------------------------
+# Every tests/*/requirements.txt (tests/python: fmpy; tests/masters: the other
+# masters), all pinned, into one venv; re-installed when any of them changes.
 venv="$root/.venv"
-reqs="$root/tests/python/requirements.txt"
+reqs=()
+for f in tests/python/requirements.txt tests/*/requirements.txt; do
+    [[ -f $f ]] || continue
+    [[ " ${reqs[*]-} " == *" $f "* ]] || reqs+=("$f")
+done
 stamp="$venv/.lambda-arm-requirements"
+wanted="$(cat "${reqs[@]}")"
 if [[ ! -x "$venv/bin/python" ]]; then
     log "creating $venv"
     python3 -m venv "$venv"
 fi
-if [[ ! -x "$venv/bin/fmpy" ]] || ! cmp -s "$reqs" "$stamp"; then
-    log "installing Python packages from tests/python/requirements.txt"
-    "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$reqs"
-    cp "$reqs" "$stamp"
+if [[ ! -x "$venv/bin/fmpy" ]] || [[ ! -f "$stamp" ]] || [[ "$(cat "$stamp")" != "$wanted" ]]; then
+    log "installing Python packages from ${reqs[*]}"
+    pip_args=()
+    for f in "${reqs[@]}"; do pip_args+=(-r "$f"); done
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check "${pip_args[@]}"
+    printf '%s' "$wanted" > "$stamp"
 fi
 export LAMBDA_ARM_VENV="$venv"
 
