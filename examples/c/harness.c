@@ -17,6 +17,8 @@
  *
  * HARNESS_EXTRA_STEPS=N (environment) makes N more steps past T_END, which
  * the FMU must refuse (the stop time is T_END): a check of the checks.
+ * HARNESS_KEEP_LOADED=1 skips the final dlclose (for valgrind: the library's
+ * process-wide statics then show as still reachable, not as lost).
  */
 #include "fmi2_loader.h"
 
@@ -94,7 +96,12 @@ int main(int argc, char **argv) {
 
     CHECK(fmu.Terminate(c));
     fmu.FreeInstance(c);
-    fmu_unload(&fmu);
+    if (getenv("HARNESS_KEEP_LOADED")) {
+        free(fmu.xml);
+        fmu.xml = NULL;
+    } else {
+        fmu_unload(&fmu);
+    }
     if (out != stdout && fclose(out) != 0) die("cannot close the CSV file");
     fprintf(stderr, "harness: %ld steps of %g s, OK\n", n, h);
     return 0;
