@@ -31,8 +31,9 @@ const FMIL_INDEPENDENT_START: &str =
 /// is how this was found out). libcosim never calls
 /// fmi2SetRealInputDerivatives, so the λ the override manipulator sets before
 /// step n, λ(t_n) from the table, is held over the step (zero-order hold).
-/// It instantiates the slaves on the calling thread and steps them on its
-/// worker threads, two instances at once here.
+/// It instantiates the slaves on the calling thread and initializes and steps
+/// them on its worker thread (checked from the thread ids in its TRACE log),
+/// two instances in one execution here.
 ///
 /// Tolerance 1e-12 m: the same held inputs and the same h, so the runs should
 /// agree to the last bit (they do); a one-step lag in applying λ (the classic
@@ -54,15 +55,39 @@ fn libcosim_runs_two_instances_of_the_ellipse_like_the_rust_plant() {
             .arg(&plan.csv)
             .arg(&out_csv)
             .args(plan.start_args())
-            .args(["--stop", "10", "--step-ns", "1000000", "--instances", "2"]),
+            .args(["--stop", "10", "--step-ns", "1000000", "--instances", "2"])
+            .args(["--log-level", "TRACE"]),
     );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let errors: Vec<&str> = stderr
+    // libcosim's log (boost.log) goes to stdout, with the script's summary.
+    let log = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let errors: Vec<&str> = log
         .lines()
         .filter(|l| l.contains("[error]") || l.contains("[fatal]"))
         .filter(|l| !l.contains(FMIL_INDEPENDENT_START))
         .collect();
     assert!(errors.is_empty(), "libcosim logged errors:\n{}", errors.join("\n"));
+    // At TRACE level libcosim prints the FMU's logEvents messages as
+    // `[time] [0xTHREAD] [trace]   [FMI status=ok, category=logEvents] ...`:
+    // fmi2Instantiate ran on one thread, initialization (and the steps) on
+    // libcosim's worker thread.
+    let thread_of = |what: &str| -> Vec<String> {
+        log
+            .lines()
+            .filter(|l| l.contains("category=logEvents") && l.contains(what))
+            .filter_map(|l| l.split("] [").nth(1).map(str::to_string))
+            .collect()
+    };
+    let (inst, init) = (thread_of("instantiated"), thread_of("initialized at"));
+    assert_eq!(inst.len(), 2, "expected two `instantiated` events in:\n{log}");
+    assert_eq!(init.len(), 2, "expected two `initialized at` events in:\n{log}");
+    assert!(
+        init.iter().all(|t| !inst.contains(t)),
+        "libcosim instantiated on {inst:?} and initialized on {init:?}: expected other threads"
+    );
     let summary = String::from_utf8_lossy(&out.stdout);
     assert!(
         summary.contains("\"end_time_ns\": 10000000000") && summary.contains("\"error_code\": 0"),

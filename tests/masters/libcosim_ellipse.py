@@ -56,9 +56,13 @@ def main():
     ap.add_argument("--stop", type=float, default=10.0)
     ap.add_argument("--step-ns", type=int, default=1_000_000)
     ap.add_argument("--instances", type=int, default=2)
+    ap.add_argument("--log-level", default="WARNING",
+                    help="libcosim's log level; at TRACE the FMU's own log "
+                         "messages (logEvents) show up too, with the id of the "
+                         "thread that made the call")
     a = ap.parse_args()
 
-    log_output_level(CosimLogLevel.WARNING)
+    log_output_level(CosimLogLevel[a.log_level])
     names, times, rows = lambda_table.read(a.table)
     starts = lambda_table.parse_start_values(a.start)
 
