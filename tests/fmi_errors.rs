@@ -290,6 +290,27 @@ fn bad_step_sizes_are_refused() {
 }
 
 #[test]
+fn a_step_too_long_to_compute_is_refused_at_once() {
+    let mut inst = running("huge-h");
+    let t0 = std::time::Instant::now();
+    for h in [1e6, 1e300] {
+        expect_error(
+            inst.do_step(0.0, h),
+            &["communicationStepSize", "internal steps", "shorter"],
+        );
+    }
+    assert!(
+        t0.elapsed().as_secs_f64() < 1.0,
+        "refusing took {:?}",
+        t0.elapsed()
+    );
+    assert_eq!(inst.get_real(&[vr("time")]).unwrap(), vec![0.0]);
+    // The longest allowed step is fine (2000 s would be slow in a debug
+    // build; a 10 s step shows large steps work).
+    assert_eq!(inst.do_step(0.0, 10.0).unwrap(), Status::Ok);
+}
+
+#[test]
 fn a_wrong_communication_point_is_refused() {
     let mut inst = running("t");
     expect_error(

@@ -768,6 +768,18 @@ impl Instance {
                 );
             }
         }
+        let dt = self.model.params.integration_step;
+        let internal_steps = (h / dt).ceil();
+        if internal_steps > super::MAX_INTERNAL_STEPS_PER_DO_STEP {
+            return self.error(
+                F,
+                format!(
+                    "communicationStepSize = {h} s would take {internal_steps:e} internal steps of {dt} s \
+                     (at most {:e} per fmi2DoStep): use shorter communication steps",
+                    super::MAX_INTERNAL_STEPS_PER_DO_STEP
+                ),
+            );
+        }
         // The ramp must stay inside each input's range.
         for v in variables::table()
             .iter()

@@ -51,7 +51,9 @@
 //!   (`hand.velocity.*`, `hand.acceleration.*`, `hand.force_derivative.*`, ...).
 //! - **fmi2DoStep**: `currentCommunicationPoint` must equal the current time to
 //!   within `1e-9·max(1, |t|) + 1e-12`; `h` must be finite and > 0; with a stop
-//!   time, the step must not end past it (same tolerance). The simulator
+//!   time, the step must not end past it (same tolerance); a step needing more
+//!   than [`MAX_INTERNAL_STEPS_PER_DO_STEP`] internal steps is refused (it
+//!   would block the master for hours). The simulator
 //!   advances from its own time by exactly `h`, so tolerated differences in
 //!   the communication point do not accumulate.
 //! - **Divergence**: when the simulator reports [`SimError::Diverged`], the
@@ -162,6 +164,12 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     can_serialize_fmu_state: true,
     provides_directional_derivative: false,
 };
+
+/// The most internal (RK4) steps one `fmi2DoStep` may take: 10⁶, i.e.
+/// 2000 s of simulated time at the default 2 ms step, a few seconds of
+/// computation. A longer step (say h = 1e6 s) would keep the master blocked
+/// for hours, so it is refused with a message; any h up to this works.
+pub const MAX_INTERNAL_STEPS_PER_DO_STEP: f64 = 1e6;
 
 /// The `modelIdentifier` (name of the shared library without extension).
 pub const MODEL_IDENTIFIER: &str = "LambdaArm";
