@@ -71,8 +71,15 @@ pub struct ConditionResult {
     pub skip_s: f64,
     /// The same fit with α = 0 (R instead of R*), for comparison.
     pub alpha0: FitNumbers,
-    /// The same analysis of the command (the equilibrium path, in cm).
+    /// The same analysis of the command (the planned equilibrium path, in
+    /// cm, exact derivatives): constant speed, so no fit is expected.
     pub command: FitNumbers,
+    /// The same analysis of the static-equilibrium hand path of the λ(t)
+    /// actually sent (linear between via points), by central differences.
+    pub lambda_equilibrium: FitNumbers,
+    /// Coefficient of variation (SD/mean) of that path's speed after the
+    /// first cycle: how constant the command's speed really is.
+    pub lambda_equilibrium_speed_cv: f64,
     /// RMS distance (cm) between hand and equilibrium point after the first
     /// cycle (movements), or RMS hand force (N, isometric).
     pub tracking_rms: f64,
@@ -192,6 +199,14 @@ pub fn analyse(
         &command_trajectory(rec)?,
         &command_options(cond),
     ));
+    let leq = Trajectory::positions(
+        col(rec, "time")?,
+        col(rec, "lambda_equilibrium.x")?,
+        col(rec, "lambda_equilibrium.y")?,
+    );
+    let mut lopts = command_options(cond);
+    lopts.differentiation = powerlaw::Differentiation::Central;
+    let lambda_equilibrium = FitNumbers::from(&powerlaw::analyse(&leq, &lopts));
     let n_total = traj.len();
     let (dropped, error, fit) = match &main {
         Ok(a) => (
@@ -222,6 +237,16 @@ pub fn analyse(
             .map(|&i| 100.0 * (x[i] - ex[i]).hypot(y[i] - ey[i])))
     };
     let (vx, vy) = (traj.vx.as_ref().unwrap(), traj.vy.as_ref().unwrap());
+    let leq_speed: Vec<f64> = keep
+        .iter()
+        .filter(|&&i| i > 0 && i + 1 < t.len())
+        .map(|&i| {
+            let dt = t[i + 1] - t[i - 1];
+            (leq.x[i + 1] - leq.x[i - 1]).hypot(leq.y[i + 1] - leq.y[i - 1]) / dt
+        })
+        .collect();
+    let (m, sd) = mean_sd(&leq_speed);
+    let lambda_equilibrium_speed_cv = sd / m;
     let peak_speed = keep
         .iter()
         .map(|&i| scale * vx[i].hypot(vy[i]))
@@ -245,6 +270,8 @@ pub fn analyse(
         skip_s: skip,
         alpha0,
         command,
+        lambda_equilibrium,
+        lambda_equilibrium_speed_cv,
         tracking_rms,
         peak_speed,
         command_speed: 100.0 * command_speed_m_s,

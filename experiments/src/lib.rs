@@ -49,8 +49,13 @@ pub fn run_condition(
     rp: &RunParams,
 ) -> Result<Outcome, String> {
     let plan = plan(cond, rp)?;
-    let record =
+    let mut record =
         run::simulate(plant, cond, &plan, rp).map_err(|e| format!("{}: {e}", cond.name))?;
+    let (ex, ey) = lambda_equilibrium(cond, &plan, rp, record.get("time").unwrap())?;
+    record.names.push("lambda_equilibrium.x".into());
+    record.columns.push(ex);
+    record.names.push("lambda_equilibrium.y".into());
+    record.columns.push(ey);
     let speed = cond.ellipse.circumference() * cond.rate_hz;
     let analysed = analysis::analyse(cond, &record, plan.cycle.closure_gap, speed)
         .map_err(|e| format!("{}: {e}", cond.name))?;
@@ -60,6 +65,32 @@ pub fn run_condition(
         record,
         analysed,
     })
+}
+
+/// The hand position at which the commanded λ(t) (linear between via points)
+/// holds the free arm in static equilibrium, at each time: the command as
+/// the plant sees it, which equals the planned path only at the via points.
+pub fn lambda_equilibrium(
+    cond: &Condition,
+    plan: &Plan,
+    rp: &RunParams,
+    times: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let mut p = run::parameters(cond, plan, rp);
+    p.isometric.enabled = false;
+    let mut q = plan.initial_posture();
+    let (mut xs, mut ys) = (
+        Vec::with_capacity(times.len()),
+        Vec::with_capacity(times.len()),
+    );
+    for &t in times {
+        q = lambda_arm::model::statics::equilibrium_posture(&p, &plan.lambda_at(t), [0.0; 2], q)
+            .map_err(|e| format!("{}: equilibrium of λ at t = {t} s: {e}", cond.name))?;
+        let h = lambda_arm::model::arm::hand_position(&p, q);
+        xs.push(h[0]);
+        ys.push(h[1]);
+    }
+    Ok((xs, ys))
 }
 
 /// What `reproduce` wrote.

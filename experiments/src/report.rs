@@ -20,8 +20,12 @@ fn ms(v: &[f64], digits: usize) -> String {
 }
 
 fn command_cell(r: &ConditionResult) -> String {
-    match (r.command.beta, &r.command.note) {
-        (Some(b), _) => format!("β = {b:.3}, ρ = {}", f(r.command.rho, 3)),
+    fit_cell(&r.command)
+}
+
+fn fit_cell(c: &crate::analysis::FitNumbers) -> String {
+    match (c.beta, &c.note) {
+        (Some(b), _) => format!("β = {b:.3}, ρ = {}", f(c.rho, 3)),
         (None, Some(n)) => {
             if n.contains("speed is constant") {
                 "no fit: constant speed".into()
@@ -149,6 +153,25 @@ pub fn markdown(results: &[ConditionResult], plant: &str, wall_s: f64) -> String
                 command_cell(r)
             );
         }
+    }
+    let _ = writeln!(s, "\n## The command as sent: static equilibrium of λ(t)\n");
+    let _ = writeln!(
+        s,
+        "The planned path has constant speed by construction. λ is linear between via points, \
+         so the hand position that λ(t) holds at rest follows the planned path only at the via \
+         points; its speed variation (SD/mean) and its power-law fit (central differences, same α \
+         and skip):\n"
+    );
+    let _ = writeln!(s, "| condition | speed SD/mean | fit |");
+    let _ = writeln!(s, "|---|---|---|");
+    for r in results {
+        let _ = writeln!(
+            s,
+            "| {} | {:.4} | {} |",
+            r.condition,
+            r.lambda_equilibrium_speed_cv,
+            fit_cell(&r.lambda_equilibrium)
+        );
     }
     let _ = writeln!(
         s,

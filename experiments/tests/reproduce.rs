@@ -286,6 +286,21 @@ fn the_command_itself_has_no_power_law() {
             "speed is constant"
         };
         assert!(note.contains(want), "{}: {note}", c.name);
+        // The command as sent (equilibrium of the piecewise-linear λ(t)) has
+        // nearly constant speed and no speed–curvature relation either.
+        let r = &o.analysed.result;
+        assert!(
+            r.lambda_equilibrium_speed_cv < 0.02,
+            "{}: {}",
+            c.name,
+            r.lambda_equilibrium_speed_cv
+        );
+        let le = &r.lambda_equilibrium;
+        assert!(
+            le.beta.map_or(true, |b| b.abs() < 0.02) && le.rho.map_or(true, |p| p < 0.5),
+            "{}: {le:?}",
+            c.name
+        );
         // Its speed is the constant the planner set.
         let v = o.analysed.result.command_speed;
         assert!((v - 100.0 * c.ellipse.circumference() * c.rate_hz).abs() < 1e-9);
