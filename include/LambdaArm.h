@@ -13,14 +13,6 @@
 
 #include <stddef.h>
 
-/*
- The most internal (RK4) steps one `fmi2DoStep` may take: 10⁶, i.e.
- 2000 s of simulated time at the default 2 ms step, a few seconds of
- computation. A longer step (say h = 1e6 s) would keep the master blocked
- for hours, so it is refused with a message; any h up to this works.
- */
-#define MAX_INTERNAL_STEPS_PER_DO_STEP 1e6
-
 #if !defined(fmi2FunctionTypes_h)
 /*
  Status returned by every function (and passed to the logger).
