@@ -1,0 +1,8 @@
+//! libFuzzer target: raw bytes -> a sequence of FMI calls (see src/lib.rs).
+//!
+//!   cd fuzz && cargo +nightly fuzz run fmi_calls -- -max_total_time=300
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    lambda_arm_fuzz::run(data);
+});
