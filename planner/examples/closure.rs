@@ -50,6 +50,18 @@ fn main() {
             "  smallest activation over the cycle {:.3} mm",
             1e3 * min_act
         );
+        for (j, (q, l)) in cycle.postures.iter().zip(&cycle.lambdas).enumerate() {
+            let k = muscle_kinematics(&p, *q, [0.0; 2]);
+            for i in 0..MUSCLE_COUNT {
+                if k.length[i] - l[i] <= 0.0 {
+                    println!(
+                        "    via {j}: {} silent (A = {:.3} mm)",
+                        lambda_arm::model::MUSCLE_NAMES[i],
+                        1e3 * (k.length[i] - l[i])
+                    );
+                }
+            }
+        }
         let mut prev = *cycle.lambdas.last().unwrap();
         for c in 1..=20 {
             let mut first = None;
