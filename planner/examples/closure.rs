@@ -52,12 +52,13 @@ fn main() {
         );
         for (j, (q, l)) in cycle.postures.iter().zip(&cycle.lambdas).enumerate() {
             let k = muscle_kinematics(&p, *q, [0.0; 2]);
-            for i in 0..MUSCLE_COUNT {
-                if k.length[i] - l[i] <= 0.0 {
+            for (i, li) in l.iter().enumerate() {
+                let a = k.length[i] - li;
+                if a <= 0.0 {
                     println!(
                         "    via {j}: {} silent (A = {:.3} mm)",
                         lambda_arm::model::MUSCLE_NAMES[i],
-                        1e3 * (k.length[i] - l[i])
+                        1e3 * a
                     );
                 }
             }
