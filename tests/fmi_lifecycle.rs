@@ -246,3 +246,19 @@ fn the_isometric_boolean_is_settable_before_initialization_only() {
     assert!(inst.set_boolean(&[iso], &[false]).is_err());
     assert_eq!(inst.get_boolean(&[iso]).unwrap(), vec![true]);
 }
+
+#[test]
+fn get_after_set_without_a_step_sees_the_new_inputs() {
+    let mut inst = running("get-after-set");
+    let pec = vr("pectoralis.lambda");
+    let act = vr("pectoralis.activation");
+    let a0 = inst.get_real(&[act]).unwrap()[0];
+    let l0 = inst.get_real(&[pec]).unwrap()[0];
+    inst.set_real(&[pec], &[l0 - 0.005]).unwrap();
+    assert_eq!(inst.get_real(&[pec]).unwrap()[0], l0 - 0.005);
+    // With the reflex delay the activation uses the delayed length and the
+    // current λ: lowering λ by 5 mm raises it by 5 mm at once.
+    let a1 = inst.get_real(&[act]).unwrap()[0];
+    assert!((a1 - a0 - 0.005).abs() < 1e-12, "activation {a0} -> {a1}");
+    assert_eq!(inst.do_step(0.0, 0.01).unwrap(), Status::Ok);
+}
