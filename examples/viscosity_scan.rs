@@ -12,8 +12,10 @@ fn main() {
         "joint viscosity", "0.5 s", "1 s", "2 s", "4 s"
     );
     for b in [0.0, 0.5, 1.0, 2.0, 3.0] {
-        let mut p = Parameters::default();
-        p.joint_viscosity = [b, b];
+        let p = Parameters {
+            joint_viscosity: [b, b],
+            ..Parameters::default()
+        };
         let q0 = p.initial_angles;
         let lambda = equilibrium_lambda(&p, q0).unwrap();
         let mut stepped = lambda;

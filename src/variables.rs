@@ -592,11 +592,11 @@ fn build() -> Vec<Variable> {
         Field::ForceTimeConstant,
     );
     let fv_units = [ONE, ONE, ONE, S, S];
-    for k in 0..5 {
+    for (k, unit) in fv_units.into_iter().enumerate() {
         b.real(
             format!("muscle.force_velocity.f{}", k + 1),
             Parameter,
-            fv_units[k],
+            unit,
             FREE,
             "Force-velocity f(v) = f1 + f2 atan(f3 + f4 v) + f5 v, v = (dl/dt)/rest_length [chosen]".into(),
             Field::ForceVelocity(k),

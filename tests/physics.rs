@@ -436,7 +436,7 @@ fn divergence_keeps_the_last_good_state() {
     let err = sim.advance(10.0).unwrap_err();
     match err {
         SimError::Diverged { last_good_time, .. } => {
-            assert!(last_good_time >= 0.1 && last_good_time < 10.1);
+            assert!((0.1..10.1).contains(&last_good_time));
             assert_eq!(sim.time(), last_good_time);
         }
         e => panic!("unexpected {e}"),

@@ -248,6 +248,11 @@ impl std::fmt::Display for InvalidParameter {
 
 impl std::error::Error for InvalidParameter {}
 
+/// True for finite values above zero (false for NaN).
+fn is_positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
 impl Parameters {
     /// Checks the combination of parameters that single-value ranges cannot
     /// express.
@@ -274,7 +279,7 @@ impl Parameters {
                 "must be zero or at least integration.step",
             );
         }
-        if !(self.law.force_time_constant > 0.0) {
+        if !is_positive(self.law.force_time_constant) {
             return bad(
                 "muscle.force_time_constant",
                 self.law.force_time_constant,
@@ -282,18 +287,18 @@ impl Parameters {
             );
         }
         for (seg, name) in [(&self.upper_arm, "upper_arm"), (&self.forearm, "forearm")] {
-            if !(seg.length > 0.0) {
+            if !is_positive(seg.length) {
                 return bad(&format!("{name}.length"), seg.length, "must be positive");
             }
-            if !(seg.mass > 0.0) {
+            if !is_positive(seg.mass) {
                 return bad(&format!("{name}.mass"), seg.mass, "must be positive");
             }
-            if !(seg.inertia > 0.0) {
+            if !is_positive(seg.inertia) {
                 return bad(&format!("{name}.inertia"), seg.inertia, "must be positive");
             }
         }
         for (i, m) in self.muscles.iter().enumerate() {
-            if !(m.rest_length > 0.0) {
+            if !is_positive(m.rest_length) {
                 return bad(
                     &format!("{}.rest_length", MUSCLE_NAMES[i]),
                     m.rest_length,

@@ -498,8 +498,7 @@ impl Simulator {
         let mut d = State::default();
         let mut force = [0.0; MUSCLE_COUNT];
         let mut torque = [0.0; 2];
-        for i in 0..MUSCLE_COUNT {
-            let m = &p.muscles[i];
+        for (i, m) in p.muscles.iter().enumerate() {
             // Critically damped: τ² M̈ + 2τ Ṁ + M = M̃.
             d.force[i] = s.force_rate[i];
             d.force_rate[i] =

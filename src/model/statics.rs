@@ -62,9 +62,9 @@ pub fn torque_at_rest(p: &Parameters, q: [f64; 2], lambda: &[f64; MUSCLE_COUNT])
     let k = muscle_kinematics(p, q, [0.0, 0.0]);
     let f = forces_at_rest(p, q, lambda);
     let mut t = [0.0; 2];
-    for i in 0..MUSCLE_COUNT {
-        t[0] += k.moment_arm[i][0] * f[i];
-        t[1] += k.moment_arm[i][1] * f[i];
+    for (arm, force) in k.moment_arm.iter().zip(f) {
+        t[0] += arm[0] * force;
+        t[1] += arm[1] * force;
     }
     t
 }
@@ -77,11 +77,7 @@ pub fn cocontraction_lambda(
     cocontraction: f64,
 ) -> [f64; MUSCLE_COUNT] {
     let k = muscle_kinematics(p, q, [0.0, 0.0]);
-    let mut l = [0.0; MUSCLE_COUNT];
-    for i in 0..MUSCLE_COUNT {
-        l[i] = k.length[i] - cocontraction;
-    }
-    l
+    k.length.map(|l| l - cocontraction)
 }
 
 /// Torque residual below which a λ set counts as holding its posture (N m).
