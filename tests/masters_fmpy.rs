@@ -38,6 +38,7 @@ const STEPS: usize = 10_000;
 fn fmpy_simulate_cli_runs_the_planned_ellipse_like_the_rust_plant() {
     const TOL: f64 = 1e-12;
     let fmu = support::fmu();
+    support::require_module("fmpy", "FMPy");
     let fmpy = support::venv_bin("fmpy");
     let plan = plan();
     let dir = support::scratch("fmpy-cli");
@@ -87,6 +88,7 @@ fn fmpy_simulate_cli_runs_the_planned_ellipse_like_the_rust_plant() {
 fn fmpy_fmu2slave_loop_with_input_derivatives_matches_the_rust_plant() {
     const TOL: f64 = 1e-12;
     let fmu = support::fmu();
+    support::require_module("fmpy", "FMPy");
     let python = support::venv_bin("python");
     let plan = plan();
     let dir = support::scratch("fmpy-loop");
@@ -131,6 +133,7 @@ fn fmpy_fmu2slave_loop_with_input_derivatives_matches_the_rust_plant() {
 #[test]
 fn fmpy_simulate_fmu_resumes_from_a_serialized_state_exactly() {
     let fmu = support::fmu();
+    support::require_module("fmpy", "FMPy");
     let python = support::venv_bin("python");
     let plan = plan();
     let out = support::run(

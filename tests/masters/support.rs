@@ -30,7 +30,7 @@ pub fn venv_bin(name: &str) -> PathBuf {
     assert!(
         p.is_file(),
         "{} is missing: run ./test.sh (it creates the venv with the masters of \
-         tests/masters/requirements.txt)",
+         tests/python/requirements.txt and tests/masters/requirements.txt)",
         p.display()
     );
     p
@@ -50,7 +50,7 @@ pub fn require_module(module: &str, pip_name: &str) -> String {
     assert!(
         out.status.success(),
         "the master {pip_name} (Python module {module}) is not installed in {}: \
-         run ./test.sh (it installs tests/masters/requirements.txt)\n{}",
+         run ./test.sh (it installs tests/python/requirements.txt and tests/masters/requirements.txt into the venv)\n{}",
         venv().display(),
         String::from_utf8_lossy(&out.stderr)
     );
