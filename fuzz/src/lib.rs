@@ -254,6 +254,12 @@ fn trace() -> bool {
     *T.get_or_init(|| std::env::var_os("FUZZ_TRACE").is_some())
 }
 
+/// FUZZ_SKIP_KNOWN=1: steer around the findings already reported.
+fn skip_known() -> bool {
+    static T: OnceLock<bool> = OnceLock::new();
+    *T.get_or_init(|| std::env::var_os("FUZZ_SKIP_KNOWN").is_some())
+}
+
 /// Runs one input.
 pub fn run(data: &[u8]) {
     let reference = reference();
@@ -270,9 +276,27 @@ pub fn run(data: &[u8]) {
         while !b.done() && ops < 200 {
             ops += 1;
             let k = b.u8() as usize % slots.len();
-            let op = b.u8() % 26;
+            let op_byte = b.u8();
             let c = slots[k].c;
             let phase = slots[k].phase;
+            if op_byte < 24 {
+                // A normal start (so that the running states get their share).
+                if status(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), "setup") == 0 {
+                    assert_eq!(phase, Phase::Instantiated, "SetupExperiment OK in {phase:?}");
+                    slots[k].time = 0.0;
+                    slots[k].stop = None;
+                }
+                if status(fmi2EnterInitializationMode(c), "enter") == 0 {
+                    assert_eq!(phase, Phase::Instantiated, "EnterInitializationMode OK in {phase:?}");
+                    slots[k].phase = Phase::Init;
+                }
+                if status(fmi2ExitInitializationMode(c), "exit") == 0 {
+                    assert!(matches!(phase, Phase::Instantiated | Phase::Init), "ExitInitializationMode OK in {phase:?}");
+                    slots[k].phase = Phase::Running;
+                }
+                continue;
+            }
+            let op = op_byte % 26;
             if trace() {
                 eprintln!("op {op} on instance {k} in {phase:?}");
             }
@@ -354,7 +378,18 @@ pub fn run(data: &[u8]) {
                 5 | 6 => {
                     let n = (b.u8() % 7) as usize;
                     let vrs: Vec<u32> = (0..n).map(|_| b.vr(real_vrs())).collect();
-                    let vals: Vec<f64> = (0..n).map(|_| b.f64()).collect();
+                    let mut vals: Vec<f64> = (0..n).map(|_| b.f64()).collect();
+                    if skip_known() {
+                        // Finding 2 of docs/examples.md (unbounded parameters
+                        // give NaN): keep parameters to |x| <= 1e3 to look past it.
+                        for (v, x) in vrs.iter().zip(vals.iter_mut()) {
+                            let is_param = variables::find(VarType::Real, *v)
+                                .is_some_and(|v| v.causality == variables::Causality::Parameter);
+                            if is_param && x.is_finite() && x.abs() > 1e3 {
+                                *x = x.signum() * 1e3;
+                            }
+                        }
+                    }
                     let s = status(fmi2SetReal(c, vrs.as_ptr(), n, vals.as_ptr()), "fmi2SetReal");
                     if trace() {
                         let names: Vec<String> = vrs
