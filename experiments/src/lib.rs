@@ -78,14 +78,22 @@ pub fn lambda_equilibrium(
 ) -> Result<(Vec<f64>, Vec<f64>), String> {
     let mut p = run::parameters(cond, plan, rp);
     p.isometric.enabled = false;
-    let mut q = plan.initial_posture();
+    let (mut q, mut q_prev) = (plan.initial_posture(), plan.initial_posture());
     let (mut xs, mut ys) = (
         Vec::with_capacity(times.len()),
         Vec::with_capacity(times.len()),
     );
     for &t in times {
-        q = lambda_arm::model::statics::equilibrium_posture(&p, &plan.lambda_at(t), [0.0; 2], q)
-            .map_err(|e| format!("{}: equilibrium of λ at t = {t} s: {e}", cond.name))?;
+        // Newton from the linear extrapolation of the last two postures.
+        let guess = [2.0 * q[0] - q_prev[0], 2.0 * q[1] - q_prev[1]];
+        q_prev = q;
+        q = lambda_arm::model::statics::equilibrium_posture(
+            &p,
+            &plan.lambda_at(t),
+            [0.0; 2],
+            guess,
+        )
+        .map_err(|e| format!("{}: equilibrium of λ at t = {t} s: {e}", cond.name))?;
         let h = lambda_arm::model::arm::hand_position(&p, q);
         xs.push(h[0]);
         ys.push(h[1]);
@@ -108,34 +116,81 @@ fn write_file(p: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(p, bytes).map_err(io(p))
 }
 
-/// Runs `conds` on `plant` and writes everything into `out`: one CSV per
-/// condition, results.json, results.md, figures/. `started` is when the
-/// whole job began (for the wall time in results.md).
+/// Makes a fresh plant for one worker thread.
+pub type PlantFactory<'a> = dyn Fn() -> Result<Box<dyn Plant + 'a>, String> + Sync + 'a;
+
+/// Runs `conds` and writes everything into `out`: one CSV per condition,
+/// results.json, results.md, figures/. The conditions are independent, so
+/// `workers` threads run them, each with its own plant from `make_plant`
+/// (for the FMU: its own instance of the one loaded library); results do
+/// not depend on the number of workers. `started` is when the whole job
+/// began (for the wall time in results.md).
 pub fn reproduce(
-    plant: &mut dyn Plant,
+    make_plant: &PlantFactory<'_>,
     conds: &[Condition],
     rp: &RunParams,
     out: &Path,
     started: std::time::Instant,
+    workers: usize,
 ) -> Result<Written, String> {
     std::fs::create_dir_all(out.join("figures")).map_err(io(out))?;
-    let mut outcomes = Vec::new();
-    let mut files = Vec::new();
-    for c in conds {
+    let describe = make_plant()?.describe();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<Outcome, String>>>> =
+        conds.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let one = |c: &Condition, plant: &mut dyn Plant| -> Result<Outcome, String> {
         let o = run_condition(plant, c, rp)?;
         let p = out.join(format!("{}.csv", c.name));
         let f = std::fs::File::create(&p).map_err(io(&p))?;
         let mut w = std::io::BufWriter::new(f);
         o.record.write_csv(&mut w).map_err(io(&p))?;
         std::io::Write::flush(&mut w).map_err(io(&p))?;
-        files.push(p);
-        outcomes.push(o);
+        Ok(o)
+    };
+    std::thread::scope(|s| {
+        for _ in 0..workers.clamp(1, conds.len().max(1)) {
+            s.spawn(|| {
+                let mut plant = match make_plant() {
+                    Ok(p) => p,
+                    Err(e) => {
+                        // Report it on the first condition nobody took.
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        if let Some(slot) = slots.get(i) {
+                            *slot.lock().unwrap() = Some(Err(e));
+                        }
+                        return;
+                    }
+                };
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(c) = conds.get(i) else { break };
+                    let r = one(c, plant.as_mut());
+                    let failed = r.is_err();
+                    *slots[i].lock().unwrap() = Some(r);
+                    if failed {
+                        break;
+                    }
+                }
+            });
+        }
+    });
+    let mut outcomes = Vec::new();
+    let mut files = Vec::new();
+    for (c, slot) in conds.iter().zip(slots) {
+        match slot.into_inner().unwrap() {
+            Some(Ok(o)) => {
+                files.push(out.join(format!("{}.csv", c.name)));
+                outcomes.push(o);
+            }
+            Some(Err(e)) => return Err(e),
+            None => return Err(format!("{}: not run (an earlier condition failed)", c.name)),
+        }
     }
     files.extend(figures_for(&outcomes, &out.join("figures"))?);
     let results: Vec<ConditionResult> =
         outcomes.iter().map(|o| o.analysed.result.clone()).collect();
     let json = serde_json::json!({
-        "plant": plant.describe(),
+        "plant": describe,
         "duration_s": rp.duration,
         "communication_step_s": rp.step,
         "cocontraction_m": rp.cocontraction,
@@ -150,7 +205,7 @@ pub fn reproduce(
             .as_bytes(),
     )?;
     files.push(p);
-    let md = report::markdown(&results, &plant.describe(), started.elapsed().as_secs_f64());
+    let md = report::markdown(&results, &describe, started.elapsed().as_secs_f64());
     let p = out.join("results.md");
     write_file(&p, md.as_bytes())?;
     files.push(p);

@@ -3,7 +3,7 @@
 //! CSV, results.json, results.md and figures into `--out`.
 
 use clap::{Parser, ValueEnum};
-use experiments::run::{RunParams, RustPlant};
+use experiments::run::{Plant, RunParams, RustPlant};
 use experiments::{conditions, fmu_plant, reproduce};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -39,6 +39,10 @@ struct Cli {
     /// Co-contraction of the first λ set (m) [default: the model's].
     #[arg(long)]
     cocontraction: Option<f64>,
+    /// Worker threads (conditions run in parallel, one FMU instance each)
+    /// [default: the available cores].
+    #[arg(long)]
+    jobs: Option<usize>,
 }
 
 fn run(cli: &Cli, started: Instant) -> Result<(), String> {
@@ -57,15 +61,23 @@ fn run(cli: &Cli, started: Instant) -> Result<(), String> {
     if conds.is_empty() {
         return Err("no condition matches --only".into());
     }
+    let jobs = cli
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let written = match cli.plant {
         PlantKind::Fmu => {
             let path = fmu_plant::locate_fmu(cli.fmu.as_deref())?;
             eprintln!("reproduce: FMU {}", path.display());
             let fmu = host::Fmu::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let mut plant = fmu_plant::FmuPlant::new(&fmu, &path)?;
-            reproduce(&mut plant, &conds, &rp, &cli.out, started)?
+            let make = || -> Result<Box<dyn Plant + '_>, String> {
+                Ok(Box::new(fmu_plant::FmuPlant::new(&fmu, &path)?))
+            };
+            reproduce(&make, &conds, &rp, &cli.out, started, jobs)?
         }
-        PlantKind::Rust => reproduce(&mut RustPlant::default(), &conds, &rp, &cli.out, started)?,
+        PlantKind::Rust => {
+            let make = || -> Result<Box<dyn Plant>, String> { Ok(Box::new(RustPlant::default())) };
+            reproduce(&make, &conds, &rp, &cli.out, started, jobs)?
+        }
     };
     println!("{}", written.markdown);
     println!(

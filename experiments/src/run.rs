@@ -98,6 +98,7 @@ impl Record {
     /// Writes the CSV: a header of column names (FMU variable names, plus the
     /// `equilibrium.*` columns that come from the plan) and one row per sample.
     pub fn write_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
+        use std::fmt::Write as _;
         writeln!(w, "{}", self.names.join(","))?;
         let mut line = String::new();
         for r in 0..self.len() {
@@ -106,7 +107,7 @@ impl Record {
                 if c > 0 {
                     line.push(',');
                 }
-                line.push_str(&format!("{:?}", col[r]));
+                let _ = write!(line, "{:?}", col[r]);
             }
             writeln!(w, "{line}")?;
         }

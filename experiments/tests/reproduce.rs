@@ -321,3 +321,30 @@ fn the_transient_cycle_is_skipped_and_drops_are_counted() {
     );
     assert_eq!(r.n_total, 10_001);
 }
+
+#[test]
+fn parallel_and_serial_runs_write_the_same_files() {
+    let mut dirs = Vec::new();
+    for jobs in ["1", "2"] {
+        let out = temp(&format!("jobs{jobs}"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_reproduce"))
+            .args(["--only", "right_000", "--jobs", jobs, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        dirs.push(out);
+    }
+    for name in [
+        "ellipse_right_000deg_0.6hz.csv",
+        "ellipse_right_000deg_0.8hz.csv",
+        "results.json",
+    ] {
+        let a = std::fs::read(dirs[0].join(name)).unwrap();
+        let b = std::fs::read(dirs[1].join(name)).unwrap();
+        assert!(a == b, "{name} differs between --jobs 1 and --jobs 2");
+    }
+    for d in dirs {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
