@@ -59,7 +59,11 @@ fn fmutool_check_finds_no_error_and_catches_a_broken_copy() {
     let version = support::require_module("fmu_manipulation_toolbox", "fmu-manipulation-toolbox");
     let fmu = support::fmu();
     let (code, text) = fmutool_check(&fmu);
-    assert_eq!(code, Some(0), "fmutool -check failed on LambdaArm.fmu:\n{text}");
+    assert_eq!(
+        code,
+        Some(0),
+        "fmutool -check failed on LambdaArm.fmu:\n{text}"
+    );
     for expected in [
         "This FMU seems to be compliant with FMI-2.0",
         "No semantic error against the FMI-2 standard",
@@ -69,7 +73,10 @@ fn fmutool_check_finds_no_error_and_catches_a_broken_copy() {
         "canSerializeFMUstate = true",
         "linux64",
     ] {
-        assert!(text.contains(expected), "{expected:?} not in fmutool's report:\n{text}");
+        assert!(
+            text.contains(expected),
+            "{expected:?} not in fmutool's report:\n{text}"
+        );
     }
     assert!(
         !text.contains("ERROR"),
@@ -89,7 +96,10 @@ fn fmutool_check_finds_no_error_and_catches_a_broken_copy() {
         ("parameter", Causality::Parameter),
     ] {
         let line = format!("{label} : {}", count(c));
-        assert!(text.contains(&line), "{line:?} not in fmutool's summary:\n{text}");
+        assert!(
+            text.contains(&line),
+            "{line:?} not in fmutool's summary:\n{text}"
+        );
     }
 
     // The checker is really checking: an element it does not know in the XML
@@ -97,7 +107,11 @@ fn fmutool_check_finds_no_error_and_catches_a_broken_copy() {
     let dir = support::scratch("fmutool");
     let broken = dir.join("Broken.fmu");
     with_edited_xml(&fmu, &broken, |xml| {
-        xml.replacen("<ModelVariables>", "<NoSuchElement/>\n  <ModelVariables>", 1)
+        xml.replacen(
+            "<ModelVariables>",
+            "<NoSuchElement/>\n  <ModelVariables>",
+            1,
+        )
     });
     let (code, text) = fmutool_check(&broken);
     assert_eq!(
@@ -105,6 +119,8 @@ fn fmutool_check_finds_no_error_and_catches_a_broken_copy() {
         Some(7),
         "fmutool should reject an FMU whose XML breaks the schema:\n{text}"
     );
-    eprintln!("fmu-manipulation-toolbox {version}: LambdaArm.fmu passes -check; a broken copy exits 7");
+    eprintln!(
+        "fmu-manipulation-toolbox {version}: LambdaArm.fmu passes -check; a broken copy exits 7"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

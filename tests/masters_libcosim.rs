@@ -69,21 +69,32 @@ fn libcosim_runs_two_instances_of_the_ellipse_like_the_rust_plant() {
         .filter(|l| l.contains("[error]") || l.contains("[fatal]"))
         .filter(|l| !l.contains(FMIL_INDEPENDENT_START))
         .collect();
-    assert!(errors.is_empty(), "libcosim logged errors:\n{}", errors.join("\n"));
+    assert!(
+        errors.is_empty(),
+        "libcosim logged errors:\n{}",
+        errors.join("\n")
+    );
     // At TRACE level libcosim prints the FMU's logEvents messages as
     // `[time] [0xTHREAD] [trace]   [FMI status=ok, category=logEvents] ...`:
     // fmi2Instantiate ran on one thread, initialization (and the steps) on
     // libcosim's worker thread.
     let thread_of = |what: &str| -> Vec<String> {
-        log
-            .lines()
+        log.lines()
             .filter(|l| l.contains("category=logEvents") && l.contains(what))
             .filter_map(|l| l.split("] [").nth(1).map(str::to_string))
             .collect()
     };
     let (inst, init) = (thread_of("instantiated"), thread_of("initialized at"));
-    assert_eq!(inst.len(), 2, "expected two `instantiated` events in:\n{log}");
-    assert_eq!(init.len(), 2, "expected two `initialized at` events in:\n{log}");
+    assert_eq!(
+        inst.len(),
+        2,
+        "expected two `instantiated` events in:\n{log}"
+    );
+    assert_eq!(
+        init.len(),
+        2,
+        "expected two `initialized at` events in:\n{log}"
+    );
     assert!(
         init.iter().all(|t| !inst.contains(t)),
         "libcosim instantiated on {inst:?} and initialized on {init:?}: expected other threads"

@@ -40,9 +40,7 @@ pub fn venv_bin(name: &str) -> PathBuf {
 /// fails with the pip package to install when it does not.
 pub fn require_module(module: &str, pip_name: &str) -> String {
     let python = venv_bin("python");
-    let code = format!(
-        "import importlib.metadata as m, {module}; print(m.version('{pip_name}'))"
-    );
+    let code = format!("import importlib.metadata as m, {module}; print(m.version('{pip_name}'))");
     let out = Command::new(&python)
         .args(["-c", &code])
         .output()
@@ -188,9 +186,7 @@ fn json_number(json: &str, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("{key} not in {json}"))
         + pat.len();
     let rest = &json[at..];
-    let end = rest
-        .find(|c: char| c == ',' || c == '}')
-        .unwrap_or(rest.len());
+    let end = rest.find([',', '}']).unwrap_or(rest.len());
     rest[..end]
         .trim()
         .parse()
@@ -315,8 +311,8 @@ pub fn reference(plan: &Plan, grid: &[f64], step: Step, sem: Semantics) -> Vec<[
 
 /// A CSV of numbers with a header line (quotes around names are dropped).
 pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let text =
+        std::fs::read_to_string(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     let mut lines = text.lines();
     let header = lines
         .next()
