@@ -348,3 +348,27 @@ fn parallel_and_serial_runs_write_the_same_files() {
         std::fs::remove_dir_all(d).ok();
     }
 }
+
+#[test]
+fn table_statistics_are_mean_and_sample_sd() {
+    let (m, sd) = experiments::analysis::mean_sd(&[1.0, 2.0, 3.0, 4.0]);
+    assert_eq!(m, 2.5);
+    assert!((sd - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+    assert!(experiments::analysis::mean_sd(&[]).0.is_nan());
+    assert!(experiments::analysis::mean_sd(&[1.0]).1.is_nan());
+}
+
+#[test]
+fn a_missing_fmu_is_an_error_not_a_fallback() {
+    let out = temp("nofmu");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_reproduce"))
+        .args(["--fmu", "/nonexistent/LambdaArm.fmu", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no such FMU"), "{err}");
+    assert!(!out.join("results.json").exists());
+    std::fs::remove_dir_all(&out).ok();
+}
