@@ -6,8 +6,9 @@
 # 2. Creates .venv in the checkout with the pinned Python packages of every
 #    tests/*/requirements.txt (fmpy and the other FMI masters, with their
 #    dependencies), and re-installs them when one of those files changes.
-# 3. Runs every Rust test of the workspace in release, with LAMBDA_ARM_VENV
-#    pointing at the venv (tests that drive fmpy fail without it).
+# 3. Runs every Rust test of the workspace in release (all of them, even after
+#    a failure), with LAMBDA_ARM_VENV pointing at the venv (tests that drive
+#    fmpy and the other masters fail without it).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 root="$PWD"
@@ -59,4 +60,5 @@ fi
 export LAMBDA_ARM_VENV="$venv"
 
 # --- tests --------------------------------------------------------------------
-exec cargo test --workspace --release "$@"
+# --no-fail-fast: a failing test binary does not hide the results of the others.
+exec cargo test --workspace --release --no-fail-fast "$@"
