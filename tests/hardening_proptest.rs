@@ -407,7 +407,7 @@ impl Runner<'_> {
                     let p = if *null { ptr::null_mut() } else { out.as_mut_ptr() };
                     let s = (api.get_real)(c, vrs.as_ptr(), vrs.len(), p);
                     let known = vrs.iter().all(|&v| variables::find(VarType::Real, v).is_some());
-                    let valid = known && !(*null && !vrs.is_empty());
+                    let valid = known && (!*null || vrs.is_empty());
                     // In initializationMode outputs need the simulator, which
                     // changed parameters may keep from starting.
                     let may_fail = self.m.st == St::Init && self.m.params_dirty;
@@ -432,7 +432,7 @@ impl Runner<'_> {
                 Op::SetReal { vrs, values, null } => {
                     let p = if *null { ptr::null() } else { values.as_ptr() };
                     let s = (api.set_real)(c, vrs.as_ptr(), vrs.len(), p);
-                    let mut valid = !(*null && !vrs.is_empty());
+                    let mut valid = !*null || vrs.is_empty();
                     let mut touches_params = false;
                     for (&vr, &x) in vrs.iter().zip(values) {
                         match variables::find(VarType::Real, vr) {
@@ -520,15 +520,12 @@ impl Runner<'_> {
                             (end <= stop + tol, (end - (stop + tol)).abs() <= 4.0 * tol)
                         }
                     };
-                    let valid = h_ok && t_ok && stop_ok;
-                    // A legal step longer than 0.1 s with no stop time could run for
-                    // a very long time with a tiny integration step: not made here
-                    // (hardening_stiff covers huge steps).
-                    if legal && valid && *h > 0.1 {
-                        return Ok(());
-                    }
+                    // The strategy's legal steps are either ≤ 0.05 s or ≥ 1e6 s; the
+                    // latter need more than 1e6 internal steps (integration.step
+                    // ≤ 0.01 s), which the FMU refuses rather than run for hours.
+                    let huge = *h >= 1e4;
                     let s = (api.do_step)(c, tc, *h, (!*no_set_prior) as c_int);
-                    let expect: &[Status] = if !legal || !h_ok || !t_ok {
+                    let expect: &[Status] = if !legal || !h_ok || !t_ok || huge {
                         &[ERROR]
                     } else if stop_edge {
                         &[OK, DISCARD, ERROR]

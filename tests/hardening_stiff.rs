@@ -162,6 +162,7 @@ fn step_with_deadline(
 fn huge_step_without_stop_time_is_refused_quickly() {
     let fx = fixture();
     for h in [1e6, 1e300] {
+        // (It used to integrate every internal step of the interval: hours.)
         let r = step_with_deadline(fx, "huge-step", h, Duration::from_secs(30));
         let Some((s, msg, took, inst)) = r else {
             panic!(

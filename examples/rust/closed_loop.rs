@@ -9,7 +9,7 @@
 //! (see docs/examples.md). Prints the final error at each of four targets;
 //! exit code 1 if one is missed by more than 2 cm.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use host::{Fmu, Status};
@@ -35,7 +35,7 @@ const G: [[f64; 2]; 6] = [
     [0.02, 0.025],
 ];
 
-fn run(path: &PathBuf) -> Result<bool, Box<dyn std::error::Error>> {
+fn run(path: &Path) -> Result<bool, Box<dyn std::error::Error>> {
     let fmu = Fmu::load(path)?;
     let lambda_vr: Vec<u32> = MUSCLES
         .iter()

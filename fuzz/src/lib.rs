@@ -83,10 +83,18 @@ unsafe extern "C" fn logger(
 
 fn callbacks() -> fmi2CallbackFunctions {
     type Fixed = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
+    type LoggerFn = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    );
     let l: Fixed = logger;
     fmi2CallbackFunctions {
         // SAFETY: same ABI for the fixed arguments on x86-64 (see `logger`).
-        logger: Some(unsafe { std::mem::transmute::<Fixed, _>(l) }),
+        logger: Some(unsafe { std::mem::transmute::<Fixed, LoggerFn>(l) }),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
@@ -335,12 +343,14 @@ pub fn run(data: &[u8]) {
                         _ => slots[k].time,
                     };
                     let h = b.f64();
-                    // Legal steps longer than 0.1 s without a stop time are not
-                    // made (they take as long as the interval needs: reported).
-                    if phase == Phase::Running && h > 0.1 && slots[k].stop.is_none() {
+                    // Legal steps of 0.1 s to 1e5 s are not made (slow: up to 1e6
+                    // internal steps); longer ones need more than 1e6 internal
+                    // steps (integration.step <= 0.01 s) and must be refused.
+                    if phase == Phase::Running && h > 0.1 && h < 1e5 && slots[k].stop.is_none() {
                         continue;
                     }
                     let s = status(fmi2DoStep(c, t, h, b.bool() as c_int), "fmi2DoStep");
+                    assert!(!(h >= 1e5 && s == 0), "DoStep OK with h = {h}");
                     match s {
                         0 => {
                             assert_eq!(phase, Phase::Running, "DoStep OK in {phase:?}");
@@ -620,7 +630,7 @@ pub fn run(data: &[u8]) {
                         .iter()
                         .map(|m| vr_of(&format!("{m}.lambda")))
                         .collect();
-                    let vals = vec![v; 6];
+                    let vals = [v; 6];
                     status(fmi2SetReal(c, vrs.as_ptr(), 6, vals.as_ptr()), "fmi2SetReal(λ)");
                 }
                 _ => {
