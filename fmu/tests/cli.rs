@@ -59,3 +59,78 @@ fn refuses_bad_arguments() {
     let out = bin().arg("--help").output().unwrap();
     assert!(out.status.success());
 }
+
+/// Checks that `path` is a complete FMU archive (every entry's CRC).
+fn check_complete(path: &std::path::Path) -> Result<(), String> {
+    let f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut z = zip::ZipArchive::new(f).map_err(|e| e.to_string())?;
+    if z.len() != 3 {
+        return Err(format!("{} entries", z.len()));
+    }
+    for i in 0..z.len() {
+        let mut f = z.by_index(i).map_err(|e| e.to_string())?;
+        let mut v = Vec::new();
+        f.read_to_end(&mut v).map_err(|e| e.to_string())?; // checks the CRC
+    }
+    Ok(())
+}
+
+/// Several processes packaging to the same path at once (as test binaries
+/// calling `build_default_fmu()` do), while a reader keeps opening it: the
+/// reader never sees a partial archive, all writers succeed, and no temporary
+/// file is left behind.
+#[test]
+fn concurrent_builds_to_one_path_never_show_a_partial_archive() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("fmu-concurrent-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out_path = dir.join("LambdaArm.fmu");
+    let done = Arc::new(AtomicBool::new(false));
+    let reader = {
+        let (done, path) = (done.clone(), out_path.clone());
+        std::thread::spawn(move || {
+            let mut checks = 0;
+            while !done.load(Ordering::SeqCst) {
+                if path.exists() {
+                    check_complete(&path).map_err(|e| format!("partial archive seen: {e}"))?;
+                    checks += 1;
+                }
+            }
+            Ok::<_, String>(checks)
+        })
+    };
+    for _round in 0..3 {
+        let children: Vec<_> = (0..4)
+            .map(|_| {
+                bin()
+                    .arg("--out")
+                    .arg(&out_path)
+                    .stdout(std::process::Stdio::null())
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for c in children {
+            let out = c.wait_with_output().unwrap();
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+    done.store(true, Ordering::SeqCst);
+    let checks = reader.join().unwrap().unwrap();
+    assert!(checks > 0, "the reader never saw the archive");
+    check_complete(&out_path).unwrap();
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
