@@ -456,8 +456,10 @@ pub fn run(data: &[u8]) {
                     if !saved.is_empty() {
                         let j = b.u8() as usize % saved.len();
                         let (owner, st, ph, t, stop) = saved[j];
-                        // A state is set on the instance it came from.
-                        let target = owner;
+                        // A state is set on the instance it came from, or on
+                        // another instance of the same FMU (a copy of the same
+                        // model's state: it must work or be refused, never crash).
+                        let target = if b.bool() { owner } else { k };
                         if status(fmi2SetFMUstate(slots[target].c, st), "fmi2SetFMUstate") == 0 {
                             slots[target].phase = ph;
                             slots[target].time = t;
@@ -471,7 +473,8 @@ pub fn run(data: &[u8]) {
                     if !saved.is_empty() {
                         let j = b.u8() as usize % saved.len();
                         let (owner, mut st, ..) = saved.remove(j);
-                        assert_eq!(status(fmi2FreeFMUstate(slots[owner].c, &mut st), "fmi2FreeFMUstate"), 0);
+                        let via = if b.bool() { owner } else { k };
+                        assert_eq!(status(fmi2FreeFMUstate(slots[via].c, &mut st), "fmi2FreeFMUstate"), 0);
                         assert!(st.is_null());
                     }
                 }
