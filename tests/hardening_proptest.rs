@@ -321,6 +321,11 @@ impl Runner<'_> {
                 .entry(format!("{name} in {:?} -> {}", self.m.st, status_name(got)))
                 .or_default() += 1;
         }
+        if let Some(m) = self.inst.sink.bad_format.lock().unwrap().take() {
+            return Err(TestCaseError::fail(format!(
+                "{op:?}: log message is not a safe printf format: {m:?}"
+            )));
+        }
         if !allowed(expect, got) {
             return Err(TestCaseError::fail(format!(
                 "{op:?} in state {:?} returned {}, allowed {:?}; FMU said: {}\nsequence:\n{}",
@@ -792,7 +797,8 @@ fn run_case(ops: &[Op]) -> Result<(), TestCaseError> {
     let bystander = Inst::new(&fx.api, &fx.dir, "bystander");
     bystander.start(None);
     let mut r = Runner {
-        inst: Inst::new(&fx.api, &fx.dir, "random"),
+        // A name a careless logger would pass to printf as a format.
+        inst: Inst::new(&fx.api, &fx.dir, "random %s %n #r1# 100%"),
         m: Model::fresh(),
         saved: Vec::new(),
         log: Vec::new(),

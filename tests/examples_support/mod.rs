@@ -226,6 +226,25 @@ pub struct Callbacks {
 #[derive(Default)]
 pub struct LogSink {
     pub messages: Mutex<Vec<(Status, String)>>,
+    /// A message that is not a safe printf format (a '%' not part of "%%"):
+    /// a master's vprintf would read arguments that are not there.
+    pub bad_format: Mutex<Option<String>>,
+}
+
+/// Whether `m`, as a printf format with no arguments, is safe.
+pub fn format_is_safe(m: &[u8]) -> bool {
+    let mut i = 0;
+    while i < m.len() {
+        if m[i] == b'%' {
+            if m.get(i + 1) != Some(&b'%') {
+                return false;
+            }
+            i += 2;
+        } else {
+            i += 1;
+        }
+    }
+    true
 }
 
 impl LogSink {
@@ -259,7 +278,11 @@ unsafe extern "C" fn sink_logger(
     let text = if message.is_null() {
         "(null)".to_string()
     } else {
-        CStr::from_ptr(message).to_string_lossy().replace("%%", "%")
+        let raw = CStr::from_ptr(message);
+        if !format_is_safe(raw.to_bytes()) {
+            *sink.bad_format.lock().unwrap() = Some(raw.to_string_lossy().into_owned());
+        }
+        raw.to_string_lossy().replace("%%", "%")
     };
     let mut m = sink.messages.lock().unwrap();
     if m.len() > 1000 {
