@@ -235,6 +235,20 @@ impl Builder {
         });
     }
 
+    /// A Real parameter; its range comes from [`parameter_range`].
+    fn param(&mut self, name: String, u: Unit, d: String, f: Field) {
+        let range = parameter_range(f);
+        self.push(
+            name,
+            VarType::Real,
+            Causality::Parameter,
+            Some(u),
+            range,
+            d,
+            f,
+        );
+    }
+
     fn real(
         &mut self,
         name: String,
@@ -248,9 +262,52 @@ impl Builder {
     }
 }
 
-const POSITIVE: (Option<f64>, Option<f64>) = (Some(1e-12), None);
-const NONNEG: (Option<f64>, Option<f64>) = (Some(0.0), None);
 const FREE: (Option<f64>, Option<f64>) = (None, None);
+
+/// Declared [min, max] of each parameter: what a human arm and the model's
+/// numerics allow, wide enough for any study (ten times and more beyond the
+/// defaults), narrow enough that no value inside makes the plant overflow at
+/// the start. Values outside are refused by fmi2SetReal.
+fn parameter_range(field: Field) -> (Option<f64>, Option<f64>) {
+    use std::f64::consts::PI;
+    let r = |lo: f64, hi: f64| (Some(lo), Some(hi));
+    match field {
+        Field::Segment(_, SegmentField::Length) => r(0.01, 2.0),
+        Field::Segment(_, SegmentField::Mass) => r(0.01, 100.0),
+        Field::Segment(_, SegmentField::ComDistance) => r(0.0, 2.0),
+        Field::Segment(_, SegmentField::Inertia) => r(1e-6, 10.0),
+        Field::Rho(_) => r(0.0, 1e4),
+        Field::PassiveStiffness(_) => r(0.0, 1e6),
+        Field::RestLength(_) => r(0.01, 2.0),
+        Field::PathOrigin(..) | Field::PathInsertion(..) => r(0.001, 1.0),
+        Field::PathOriginAngle(..) => r(0.0, 2.0 * PI),
+        Field::PathRadius(..) => r(0.001, 0.2),
+        // 0.112 /mm = 112 /m; 1 /mm at most.
+        Field::LawC => r(0.0, 1000.0),
+        Field::LawMu => r(0.0, 1.0),
+        Field::ReflexDelay => r(0.0, 1.0),
+        Field::ForceTimeConstant => r(1e-4, 1.0),
+        Field::ForceVelocity(k) => {
+            let bound = [10.0, 10.0, 100.0, 100.0, 10.0][k];
+            r(-bound, bound)
+        }
+        Field::JointViscosity(_) => r(0.0, 100.0),
+        Field::ReferencePosture(_) => r(-2.0 * PI, 2.0 * PI),
+        Field::InitialAngle(j) => {
+            let range = if j == 0 {
+                crate::model::params::SHOULDER_RANGE
+            } else {
+                crate::model::params::ELBOW_RANGE
+            };
+            r(range.0, range.1)
+        }
+        Field::InitialVelocity(_) => r(-100.0, 100.0),
+        Field::Cocontraction => r(0.0, 0.1),
+        Field::IsometricHand(_) => r(-1.0, 1.0),
+        Field::IntegrationStep => r(1e-6, 0.01),
+        _ => FREE,
+    }
+}
 
 fn default_input(defaults: &Parameters, field: Field) -> f64 {
     match field {
@@ -456,101 +513,77 @@ fn build() -> Vec<Variable> {
     // Parameters: segments.
     for (s, sn) in ["upper_arm", "forearm"].iter().enumerate() {
         let src = "[chosen: Gribble's two-joint arm code]";
-        b.real(
+        b.param(
             format!("{sn}.length"),
-            Parameter,
             M,
-            POSITIVE,
             format!("Length of the {sn} {src}"),
             Field::Segment(s, SegmentField::Length),
         );
-        b.real(
+        b.param(
             format!("{sn}.mass"),
-            Parameter,
             KG,
-            POSITIVE,
             format!("Mass of the {sn} {src}"),
             Field::Segment(s, SegmentField::Mass),
         );
-        b.real(
+        b.param(
             format!("{sn}.com_distance"),
-            Parameter,
             M,
-            NONNEG,
             format!("Distance of the {sn}'s centre of mass from its proximal joint {src}"),
             Field::Segment(s, SegmentField::ComDistance),
         );
-        b.real(
+        b.param(
             format!("{sn}.inertia"),
-            Parameter,
             KG_M2,
-            POSITIVE,
             format!("Moment of inertia of the {sn} about its centre of mass {src}"),
             Field::Segment(s, SegmentField::Inertia),
         );
     }
     // Muscles.
     for (i, m) in MUSCLE_NAMES.iter().enumerate() {
-        b.real(
+        b.param(
             format!("{m}.rho"),
-            Parameter,
             N,
-            NONNEG,
             format!("Force scale ρ of the {m} [paper]"),
             Field::Rho(i),
         );
-        b.real(
+        b.param(
             format!("{m}.passive_stiffness"),
-            Parameter,
             N_PER_M,
-            NONNEG,
             format!("Passive stiffness k of the {m} [paper]"),
             Field::PassiveStiffness(i),
         );
-        b.real(
+        b.param(
             format!("{m}.rest_length"),
-            Parameter,
             M,
-            POSITIVE,
-            format!("Length of the {m} at the reference posture, also its passive slack length [chosen]"),
+            format!("Length of the {m} at the reference posture, also its slack length [chosen]"),
             Field::RestLength(i),
         );
         for (j, jn) in JOINT_NAMES.iter().enumerate() {
             match b.defaults.muscles[i].path[j] {
                 JointPath::None => {}
-                JointPath::Pulley { .. } => b.real(
+                JointPath::Pulley { .. } => b.param(
                     format!("{m}.{jn}.radius"),
-                    Parameter,
                     M,
-                    POSITIVE,
                     format!("Constant moment arm (pulley radius) of the {m} at the {jn} [paper]"),
                     Field::PathRadius(i, j),
                 ),
                 JointPath::Straight { .. } => {
-                    b.real(
+                    b.param(
                         format!("{m}.{jn}.origin_distance"),
-                        Parameter,
                         M,
-                        POSITIVE,
                         format!("Distance a of the {m}'s origin from the {jn} [chosen]"),
                         Field::PathOrigin(i, j),
                     );
-                    b.real(
+                    b.param(
                         format!("{m}.{jn}.insertion_distance"),
-                        Parameter,
                         M,
-                        POSITIVE,
                         format!("Distance b of the {m}'s insertion from the {jn} [chosen]"),
                         Field::PathInsertion(i, j),
                     );
-                    b.real(
+                    b.param(
                         format!("{m}.{jn}.origin_angle"),
-                        Parameter,
                         RAD,
-                        (Some(0.0), Some(2.0 * std::f64::consts::PI)),
-                        format!(
-                            "Direction of the {m}'s origin at the {jn}: the interior angle is origin_angle − q [chosen]"
-                        ),
+                        format!("Direction θ of the {m}'s origin at the {jn}: interior angle θ − q [chosen]"),
                         Field::PathOriginAngle(i, j),
                     );
                 }
@@ -558,99 +591,75 @@ fn build() -> Vec<Variable> {
         }
     }
     // The shared muscle law.
-    b.real(
+    b.param(
         "muscle.c".into(),
-        Parameter,
         PER_M,
-        POSITIVE,
         "Exponential shape c of the force law (0.112 /mm) [paper]".into(),
         Field::LawC,
     );
-    b.real(
+    b.param(
         "muscle.mu".into(),
-        Parameter,
         S,
-        NONNEG,
         "Velocity sensitivity μ of the reflex [paper]".into(),
         Field::LawMu,
     );
-    b.real(
+    b.param(
         "muscle.reflex_delay".into(),
-        Parameter,
         S,
-        (Some(0.0), Some(1.0)),
         "Reflex delay d of length and velocity feedback [paper]; 0 or at least integration.step"
             .into(),
         Field::ReflexDelay,
     );
-    b.real(
+    b.param(
         "muscle.force_time_constant".into(),
-        Parameter,
         S,
-        POSITIVE,
         "Time constant of the critically damped force development filter [paper]".into(),
         Field::ForceTimeConstant,
     );
     let fv_units = [ONE, ONE, ONE, S, S];
     for (k, unit) in fv_units.into_iter().enumerate() {
-        b.real(
+        b.param(
             format!("muscle.force_velocity.f{}", k + 1),
-            Parameter,
             unit,
-            FREE,
             "Force-velocity f(v) = f1 + f2 atan(f3 + f4 v) + f5 v, v = (dl/dt)/rest_length [chosen]".into(),
             Field::ForceVelocity(k),
         );
     }
     for (j, jn) in JOINT_NAMES.iter().enumerate() {
-        b.real(
+        b.param(
             format!("{jn}.viscosity"),
-            Parameter,
             N_M_S_PER_RAD,
-            NONNEG,
             format!("Passive tissue viscosity at the {jn} [chosen]"),
             Field::JointViscosity(j),
         );
     }
     for (j, jn) in JOINT_NAMES.iter().enumerate() {
-        b.real(
+        b.param(
             format!("reference_posture.{jn}"),
-            Parameter,
             RAD,
-            FREE,
             format!("{jn} angle at which muscles have their rest lengths [chosen]"),
             Field::ReferencePosture(j),
         );
     }
     for (j, jn) in JOINT_NAMES.iter().enumerate() {
-        let range = if j == 0 {
-            crate::model::params::SHOULDER_RANGE
-        } else {
-            crate::model::params::ELBOW_RANGE
-        };
-        b.real(
+        b.param(
             format!("initial.{jn}.angle"),
-            Parameter,
             RAD,
-            (Some(range.0), Some(range.1)),
             format!("Initial {jn} angle (ignored in isometric mode)"),
             Field::InitialAngle(j),
         );
-        b.real(
+        b.param(
             format!("initial.{jn}.velocity"),
-            Parameter,
             RAD_PER_S,
-            (Some(-100.0), Some(100.0)),
             format!("Initial {jn} angular velocity"),
             Field::InitialVelocity(j),
         );
     }
-    b.real(
+    b.param(
         "cocontraction".into(),
-        Parameter,
         M,
-        (Some(0.0), Some(0.1)),
-        "Co-contraction of the initial λ set: activation each muscle would have with λ = length − cocontraction [chosen]".into(),
+        "Co-contraction of the initial λ set: each muscle's activation if λ = length − cocontraction [chosen]"
+            .into(),
         Field::Cocontraction,
     );
     b.push(
@@ -663,20 +672,16 @@ fn build() -> Vec<Variable> {
         Field::Isometric,
     );
     for (k, c) in XY.iter().enumerate() {
-        b.real(
+        b.param(
             format!("isometric.hand.{c}"),
-            Parameter,
             M,
-            (Some(-1.0), Some(1.0)),
             format!("Held hand position in isometric mode, {c}"),
             Field::IsometricHand(k),
         );
     }
-    b.real(
+    b.param(
         "integration.step".into(),
-        Parameter,
         S,
-        (Some(1e-6), Some(0.01)),
         "Fixed internal integration step (RK4); doStep sub-steps with steps no longer than this"
             .into(),
         Field::IntegrationStep,

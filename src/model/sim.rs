@@ -96,6 +96,8 @@ pub struct Outputs {
 pub enum SimError {
     Parameter(super::params::InvalidParameter),
     Statics(StaticsError),
+    /// The parameters give a non-finite initial value (named).
+    NotFinite(String),
     /// The state became non-finite or physically absurd at `time`; the
     /// simulator holds the last good state, at `last_good_time`.
     Diverged {
@@ -110,6 +112,9 @@ impl std::fmt::Display for SimError {
         match self {
             SimError::Parameter(e) => write!(f, "invalid parameter: {e}"),
             SimError::Statics(e) => write!(f, "{e}"),
+            SimError::NotFinite(what) => {
+                write!(f, "the parameters give a non-finite initial value of {what}")
+            }
             SimError::Diverged {
                 time,
                 last_good_time,
@@ -238,11 +243,16 @@ impl Simulator {
             equilibrium_error,
         };
         if !state.is_finite() {
-            return Err(SimError::Diverged {
-                time: start_time,
-                last_good_time: start_time,
-                what: "initial muscle forces are not finite".into(),
-            });
+            return Err(SimError::NotFinite("the initial muscle forces".into()));
+        }
+        if let Some(i) = sim.equilibrium_lambda.iter().position(|l| !l.is_finite()) {
+            return Err(SimError::NotFinite(format!(
+                "{}.equilibrium_lambda",
+                super::params::MUSCLE_NAMES[i]
+            )));
+        }
+        if let Some(name) = sim.first_non_finite_output() {
+            return Err(SimError::NotFinite(name.to_string()));
         }
         Ok(sim)
     }
@@ -272,6 +282,15 @@ impl Simulator {
     pub fn equilibrium_lambda(&self) -> &[f64; MUSCLE_COUNT] {
         &self.equilibrium_lambda
     }
+    /// The name of the first output that is not finite now, if any.
+    pub fn first_non_finite_output(&self) -> Option<&'static str> {
+        let o = self.outputs();
+        crate::variables::table()
+            .iter()
+            .find(|v| crate::variables::output_value(&o, v.field).is_some_and(|x| !x.is_finite()))
+            .map(|v| v.name.as_str())
+    }
+
     /// Why no λ set holds the initial posture, if none does.
     pub fn equilibrium_error(&self) -> Option<&StaticsError> {
         self.equilibrium_error.as_ref()

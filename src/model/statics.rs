@@ -108,6 +108,9 @@ pub fn nearest_equilibrium_lambda(
     for _ in 0..100 {
         let tau = torque_at_rest(p, q, &lambda);
         residual = tau[0].abs().max(tau[1].abs());
+        if !residual.is_finite() || !lambda.iter().all(|l| l.is_finite()) {
+            return Err(StaticsError::NoConvergence { residual });
+        }
         // ∂τ_j/∂λ_i = −r_ij ρ_i c exp(c A_i) f(0) where the muscle is active.
         let mut jac = [[0.0; MUSCLE_COUNT]; 2];
         for i in 0..MUSCLE_COUNT {
