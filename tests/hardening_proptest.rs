@@ -849,13 +849,18 @@ proptest! {
 /// checks that they reached every state and the interesting outcomes.
 #[test]
 fn zz_coverage_of_the_random_sequences() {
-    // Runs after the proptest in the same process only when tests run on one
-    // thread; otherwise it runs its own short batch.
-    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
-        cases: 100,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    });
+    // Its own batch, from a fixed seed (so the coverage does not depend on
+    // luck); counts from the other test in the same process add to it.
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            cases: 300,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
     runner
         .run(&sequence_strategy(), |ops| run_case(&ops))
         .unwrap();
