@@ -57,11 +57,7 @@ fn fuzz_regressions_replay_clean() {
 #[test]
 fn fuzz_random_inputs_for_twenty_seconds() {
     let exe = replay();
-    // FUZZ_SKIP_KNOWN: parameters kept within |x| <= 1e3 (finding 2 of
-    // docs/examples.md has its own test, hardening_params).
-    let out = run(Command::new(exe)
-        .args(["--random", "20", "--seed", "20261213"])
-        .env("FUZZ_SKIP_KNOWN", "1"));
+    let out = run(Command::new(exe).args(["--random", "20", "--seed", "20261213"]));
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     println!("{stdout}");
