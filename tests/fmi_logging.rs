@@ -82,14 +82,27 @@ fn a_disabled_category_logs_nothing() {
 }
 
 #[test]
-fn logging_off_at_instantiation_logs_nothing_but_still_fails() {
+fn logging_off_at_instantiation_still_reports_errors_but_no_events() {
     let mut inst = fmu().instantiate("quiet", false).unwrap();
+    // A master that instantiates quietly still learns why a call failed.
     assert!(inst.do_step(0.0, 0.01).is_err());
+    assert!(logged(&inst, &["fmi2DoStep", "illegal call sequence"]));
+    inst.setup_experiment(0.0, None).unwrap();
     inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    assert!(inst.do_step(0.0, 0.01).is_ok());
+    assert!(
+        inst.messages().iter().all(|m| m.category != "logEvents"),
+        "{:?}",
+        inst.messages()
+    );
+    // Errors can still be switched off explicitly.
+    inst.set_debug_logging(false, &["logStatusError"]).unwrap();
+    let before = inst.messages().len();
     assert!(inst
         .set_real(&[vr("pectoralis.lambda")], &[f64::NAN])
         .is_err());
-    assert!(inst.messages().is_empty(), "{:?}", inst.messages());
+    assert_eq!(inst.messages().len(), before, "{:?}", inst.messages());
     inst.set_debug_logging(true, &[]).unwrap();
     assert!(inst
         .set_real(&[vr("pectoralis.lambda")], &[f64::NAN])

@@ -168,12 +168,24 @@ pub struct Instance {
 
 impl Instance {
     /// A new instance in the instantiated state with default parameters and
-    /// inputs; `logging_on` enables every category (or none).
+    /// inputs. `logging_on` switches the debug categories (logEvents); the
+    /// status categories (warning, discard, error, fatal) start enabled even
+    /// when it is false, so a master that instantiates quietly still learns
+    /// why a call failed. fmi2SetDebugLogging can switch any of them off.
     pub fn new(name: &str, logger: Option<Logger>, logging_on: bool) -> Instance {
+        let mut enabled = [logging_on; LOG_CATEGORIES.len()];
+        for c in [
+            Category::StatusWarning,
+            Category::StatusDiscard,
+            Category::StatusError,
+            Category::StatusFatal,
+        ] {
+            enabled[c as usize] = true;
+        }
         Instance {
             name: name.to_string(),
             logger,
-            enabled: [logging_on; LOG_CATEGORIES.len()],
+            enabled,
             model: ModelPart::fresh(),
         }
     }

@@ -81,10 +81,13 @@
 //!   `"LARMFMU2"`, a format version, the payload length and the payload
 //!   (see `state.rs`); anything else is refused and the instance is unchanged.
 //! - **Logging**: categories [`LOG_CATEGORIES`]; `loggingOn` in
-//!   `fmi2Instantiate` enables all or none, `fmi2SetDebugLogging` switches the
-//!   listed ones (all if none is listed, or if `logAll` is listed); an
-//!   unknown category is an error naming it and changes nothing. `%` and `#` in messages are doubled, since masters treat the
-//!   message as a printf format with `#<type><vr>#` references.
+//!   `fmi2Instantiate` switches logEvents; the status categories (warning,
+//!   discard, error, fatal) start enabled either way, so a master that
+//!   instantiates quietly still learns why a call failed.
+//!   `fmi2SetDebugLogging` switches the listed ones (all if none is listed,
+//!   or if `logAll` is listed); an unknown category is an error naming it and
+//!   changes nothing. `%` and `#` in messages are doubled, since masters
+//!   treat the message as a printf format with `#<type><vr>#` references.
 //! - **Threads**: no global mutable state; every instance owns its data, so
 //!   instances may be used from different threads (one thread at a time per
 //!   instance, as FMI requires).
