@@ -886,64 +886,56 @@ impl Instance {
         Status::Discard
     }
 
-    /// fmi2GetStatus: only fmi2DoStepStatus (kind 0).
-    pub fn get_status(&mut self, kind: i32, out: &mut Status) -> Status {
-        const F: &str = "fmi2GetStatus";
-        if let Err(s) = self.require_status_state(F) {
+    /// Answers a status query: `value` when `kind` is the one kind this
+    /// function knows, otherwise "cannot answer" (fmi2Discard).
+    fn answer_status<T: Copy>(
+        &self,
+        func: &str,
+        kind: i32,
+        known: Option<(i32, T)>,
+        out: &mut T,
+    ) -> Status {
+        if let Err(s) = self.require_status_state(func) {
             return s;
         }
-        if kind == super::types::fmi2DoStepStatus {
-            *out = self.model.last_step_status;
-            Status::Ok
-        } else {
-            self.cannot_answer(F, &kind.to_string())
+        match known {
+            Some((k, value)) if k == kind => {
+                *out = value;
+                Status::Ok
+            }
+            _ => self.cannot_answer(func, &kind.to_string()),
         }
+    }
+
+    /// fmi2GetStatus: only fmi2DoStepStatus (the status of the last step).
+    pub fn get_status(&mut self, kind: i32, out: &mut Status) -> Status {
+        let known = Some((super::types::fmi2DoStepStatus, self.model.last_step_status));
+        self.answer_status("fmi2GetStatus", kind, known, out)
     }
 
     /// fmi2GetRealStatus: only fmi2LastSuccessfulTime.
     pub fn get_real_status(&mut self, kind: i32, out: &mut f64) -> Status {
-        const F: &str = "fmi2GetRealStatus";
-        if let Err(s) = self.require_status_state(F) {
-            return s;
-        }
-        if kind == super::types::fmi2LastSuccessfulTime {
-            *out = self.model.last_successful_time;
-            Status::Ok
-        } else {
-            self.cannot_answer(F, &kind.to_string())
-        }
+        let known = Some((
+            super::types::fmi2LastSuccessfulTime,
+            self.model.last_successful_time,
+        ));
+        self.answer_status("fmi2GetRealStatus", kind, known, out)
     }
 
     /// fmi2GetIntegerStatus: no integer status exists.
     pub fn get_integer_status(&mut self, kind: i32) -> Status {
-        const F: &str = "fmi2GetIntegerStatus";
-        if let Err(s) = self.require_status_state(F) {
-            return s;
-        }
-        self.cannot_answer(F, &kind.to_string())
+        self.answer_status::<i32>("fmi2GetIntegerStatus", kind, None, &mut 0)
     }
 
     /// fmi2GetBooleanStatus: only fmi2Terminated.
     pub fn get_boolean_status(&mut self, kind: i32, out: &mut bool) -> Status {
-        const F: &str = "fmi2GetBooleanStatus";
-        if let Err(s) = self.require_status_state(F) {
-            return s;
-        }
-        if kind == super::types::fmi2Terminated {
-            *out = self.model.wants_to_terminate;
-            Status::Ok
-        } else {
-            self.cannot_answer(F, &kind.to_string())
-        }
+        let known = Some((super::types::fmi2Terminated, self.model.wants_to_terminate));
+        self.answer_status("fmi2GetBooleanStatus", kind, known, out)
     }
 
     /// fmi2GetStringStatus: fmi2PendingStatus never applies (no async step).
     pub fn get_string_status(&mut self, kind: i32) -> Status {
-        const F: &str = "fmi2GetStringStatus";
-        if let Err(s) = self.require_status_state(F) {
-            return s;
-        }
-        self.cannot_answer(F, &kind.to_string())
+        self.answer_status::<i32>("fmi2GetStringStatus", kind, None, &mut 0)
     }
 
     /// fmi2GetDirectionalDerivative: not provided.

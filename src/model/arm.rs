@@ -224,47 +224,39 @@ pub fn joint_acceleration_with(
     torque: [f64; 2],
     hand_force: [f64; 2],
 ) -> [f64; 2] {
-    let (u, f) = (&p.upper_arm, &p.forearm);
-    let (l1, r1, r2) = (u.length, u.com_distance, f.com_distance);
-    let (s2, c2) = (t.sin[1], t.cos[1]);
-    let m22 = f.inertia + f.mass * r2 * r2;
-    let m12 = m22 + f.mass * l1 * r2 * c2;
-    let m11 = u.inertia
-        + f.inertia
-        + u.mass * r1 * r1
-        + f.mass * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2);
-    let h = f.mass * l1 * r2 * s2;
-    let mut rhs = [
-        torque[0] + h * qd[1] * (2.0 * qd[0] + qd[1]),
-        torque[1] - h * qd[0] * qd[0],
-    ];
+    let c = velocity_torques_with(p, t.sin[1], qd);
+    let mut rhs = [torque[0] - c[0], torque[1] - c[1]];
     if hand_force != [0.0, 0.0] {
-        let l2 = f.length;
+        let (l1, l2) = (p.upper_arm.length, p.forearm.length);
         let (jx0, jx1) = (-l1 * t.sin[0] - l2 * t.sin12, -l2 * t.sin12);
         let (jy0, jy1) = (l1 * t.cos[0] + l2 * t.cos12, l2 * t.cos12);
         rhs[0] += jx0 * hand_force[0] + jy0 * hand_force[1];
         rhs[1] += jx1 * hand_force[0] + jy1 * hand_force[1];
     }
-    solve2([[m11, m12], [m12, m22]], rhs)
+    solve2(mass_matrix_with(p, t.cos[1]), rhs)
 }
 
 /// Mass matrix M(q) (Hollerbach & Flash 1982).
 pub fn mass_matrix(p: &Parameters, q2: f64) -> [[f64; 2]; 2] {
+    mass_matrix_with(p, q2.cos())
+}
+
+/// M(q) from cos q2.
+fn mass_matrix_with(p: &Parameters, cos_q2: f64) -> [[f64; 2]; 2] {
     let (u, f) = (&p.upper_arm, &p.forearm);
     let (l1, r1, r2) = (u.length, u.com_distance, f.com_distance);
-    let c2 = q2.cos();
     let m22 = f.inertia + f.mass * r2 * r2;
-    let m12 = m22 + f.mass * l1 * r2 * c2;
+    let m12 = m22 + f.mass * l1 * r2 * cos_q2;
     let m11 = u.inertia
         + f.inertia
         + u.mass * r1 * r1
-        + f.mass * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2);
+        + f.mass * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * cos_q2);
     [[m11, m12], [m12, m22]]
 }
 
-/// Coriolis and centripetal torques C(q, q̇) q̇.
-pub fn velocity_torques(p: &Parameters, q2: f64, qd: [f64; 2]) -> [f64; 2] {
-    let h = p.forearm.mass * p.upper_arm.length * p.forearm.com_distance * q2.sin();
+/// Coriolis and centripetal torques C(q, q̇) q̇ from sin q2.
+fn velocity_torques_with(p: &Parameters, sin_q2: f64, qd: [f64; 2]) -> [f64; 2] {
+    let h = p.forearm.mass * p.upper_arm.length * p.forearm.com_distance * sin_q2;
     [-h * qd[1] * (2.0 * qd[0] + qd[1]), h * qd[0] * qd[0]]
 }
 
@@ -281,21 +273,4 @@ pub fn solve2(a: [[f64; 2]; 2], b: [f64; 2]) -> [f64; 2] {
         (b[0] * a[1][1] - a[0][1] * b[1]) / det,
         (a[0][0] * b[1] - a[1][0] * b[0]) / det,
     ]
-}
-
-/// Joint accelerations from M q̈ + C q̇ = τ + Jᵀ F.
-pub fn joint_acceleration(
-    p: &Parameters,
-    q: [f64; 2],
-    qd: [f64; 2],
-    torque: [f64; 2],
-    hand_force: [f64; 2],
-) -> [f64; 2] {
-    let j = jacobian(p, q);
-    let c = velocity_torques(p, q[1], qd);
-    let rhs = [
-        torque[0] + j[0][0] * hand_force[0] + j[1][0] * hand_force[1] - c[0],
-        torque[1] + j[0][1] * hand_force[0] + j[1][1] * hand_force[1] - c[1],
-    ];
-    solve2(mass_matrix(p, q[1]), rhs)
 }
