@@ -72,7 +72,7 @@ pub fn plot_svg(path: &Path, analysis: &Analysis, title: Option<&str>) -> Result
         )
         .map_err(plot_err)?
         .label(if stride > 1 {
-            format!("samples (every {stride}th)")
+            format!("samples (1 in {stride} shown)")
         } else {
             "samples".to_string()
         })
