@@ -42,7 +42,11 @@ fn c_harness_matches_the_model_and_moves_the_hand() {
         ]
     );
     let reference = reference_ramp(t_end, h);
-    assert_eq!(rows.len(), reference.len(), "one row per communication point");
+    assert_eq!(
+        rows.len(),
+        reference.len(),
+        "one row per communication point"
+    );
 
     let mut worst = [0.0f64; 6];
     for (row, (t, o)) in rows.iter().zip(&reference) {
@@ -91,10 +95,16 @@ fn c_harness_matches_the_model_and_moves_the_hand() {
         speed * 1e3
     );
     assert!(flexion > 5.0, "elbow flexion {flexion} deg");
-    assert!(reach1 < reach0 - 0.01, "the hand came no closer to the shoulder");
+    assert!(
+        reach1 < reach0 - 0.01,
+        "the hand came no closer to the shoulder"
+    );
     assert!(moved > 0.02, "the hand moved only {moved} m");
     assert!(speed < 1e-3, "still moving at {speed} m/s after 10 s");
-    assert!((last[7] - (first[7] - RAMP_DEPTH)).abs() < 1e-12, "the ramp reached its end");
+    assert!(
+        (last[7] - (first[7] - RAMP_DEPTH)).abs() < 1e-12,
+        "the ramp reached its end"
+    );
 }
 
 #[test]
@@ -113,7 +123,10 @@ fn c_harness_stops_on_a_non_ok_status() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     println!("{stderr}");
     assert_eq!(out.status.code(), Some(1), "exit status {}", out.status);
-    assert!(stderr.contains("fmu.DoStep") && stderr.contains("fmi2Error"), "{stderr}");
+    assert!(
+        stderr.contains("fmu.DoStep") && stderr.contains("fmi2Error"),
+        "{stderr}"
+    );
     // The FMU's own message reached the logger.
     assert!(stderr.contains("stop time"), "{stderr}");
 }

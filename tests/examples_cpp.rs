@@ -49,7 +49,10 @@ fn cpp_controller_reaches_every_target_and_recovers_from_a_push() {
         assert!(*e <= 20.0, "target {} missed by {e} mm", i + 1);
     }
     let back = return_error_mm(&stdout);
-    assert!(back <= 1.0, "hand {back} mm away from its equilibrium after the push");
+    assert!(
+        back <= 1.0,
+        "hand {back} mm away from its equilibrium after the push"
+    );
     assert!(stdout.contains("illegal call: caught fmi_error: fmi2DoStep returned fmi2Error: fmi2DoStep: illegal call sequence"), "{stdout}");
     assert!(stdout.contains("controller: OK"));
 }

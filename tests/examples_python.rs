@@ -22,7 +22,11 @@ fn python_closed_loop_reaches_every_target_and_recovers_from_a_push() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     println!("{stdout}\n{stderr}");
-    assert!(out.status.success(), "closed_loop.py failed ({})", out.status);
+    assert!(
+        out.status.success(),
+        "closed_loop.py failed ({})",
+        out.status
+    );
     let errors: Vec<f64> = stdout
         .lines()
         .filter(|l| l.starts_with("target "))
@@ -40,6 +44,9 @@ fn python_closed_loop_reaches_every_target_and_recovers_from_a_push() {
     let b = l.find(" mm from equilibrium").unwrap();
     let a = l[..b].rfind(' ').unwrap() + 1;
     let back: f64 = l[a..b].parse().unwrap();
-    assert!(back <= 1.0, "hand {back} mm from its equilibrium after the push");
+    assert!(
+        back <= 1.0,
+        "hand {back} mm from its equilibrium after the push"
+    );
     assert!(stdout.contains("closed_loop: OK"));
 }

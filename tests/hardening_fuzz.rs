@@ -22,7 +22,13 @@ fn replay() -> &'static PathBuf {
         run_ok(
             Command::new(cargo)
                 .current_dir(&fuzz)
-                .args(["build", "--release", "--no-default-features", "--bin", "replay"])
+                .args([
+                    "build",
+                    "--release",
+                    "--no-default-features",
+                    "--bin",
+                    "replay",
+                ])
                 .arg("--target-dir")
                 .arg(fuzz.join("target"))
                 .env_remove("CARGO_TARGET_DIR")

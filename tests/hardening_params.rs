@@ -39,7 +39,10 @@ fn extreme_parameters_never_give_nan_with_ok() {
                     let mut y = 0.0;
                     let s = unsafe { (api.get_real)(inst.c, &v.value_reference, 1, &mut y) };
                     if s == OK && !y.is_finite() {
-                        problems.push(format!("{} = {x:e}: {when}: {} = {y} with fmi2OK", p.name, v.name));
+                        problems.push(format!(
+                            "{} = {x:e}: {when}: {} = {y} with fmi2OK",
+                            p.name, v.name
+                        ));
                     }
                 }
             };
@@ -63,5 +66,10 @@ fn extreme_parameters_never_give_nan_with_ok() {
     for p in &problems {
         println!("{p}");
     }
-    assert!(problems.is_empty(), "{} NaN/inf values reported with fmi2OK (first: {})", problems.len(), problems[0]);
+    assert!(
+        problems.is_empty(),
+        "{} NaN/inf values reported with fmi2OK (first: {})",
+        problems.len(),
+        problems[0]
+    );
 }

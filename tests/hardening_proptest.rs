@@ -79,34 +79,91 @@ enum TimeArg {
 
 #[derive(Clone, Debug)]
 enum Op {
-    Setup { tol: Option<f64>, start: f64, stop: Option<f64> },
+    Setup {
+        tol: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    },
     EnterInit,
     ExitInit,
     Terminate,
     Reset,
-    GetReal { vrs: Vec<u32>, null: bool },
-    SetReal { vrs: Vec<u32>, values: Vec<f64>, null: bool },
-    GetBoolean { vrs: Vec<u32> },
-    SetBoolean { vrs: Vec<u32>, values: Vec<c_int> },
-    GetInteger { vrs: Vec<u32> },
-    SetInteger { vrs: Vec<u32> },
-    GetString { vrs: Vec<u32> },
-    SetString { vrs: Vec<u32>, null_string: bool },
-    DoStep { t: TimeArg, h: f64, no_set_prior: bool },
+    GetReal {
+        vrs: Vec<u32>,
+        null: bool,
+    },
+    SetReal {
+        vrs: Vec<u32>,
+        values: Vec<f64>,
+        null: bool,
+    },
+    GetBoolean {
+        vrs: Vec<u32>,
+    },
+    SetBoolean {
+        vrs: Vec<u32>,
+        values: Vec<c_int>,
+    },
+    GetInteger {
+        vrs: Vec<u32>,
+    },
+    SetInteger {
+        vrs: Vec<u32>,
+    },
+    GetString {
+        vrs: Vec<u32>,
+    },
+    SetString {
+        vrs: Vec<u32>,
+        null_string: bool,
+    },
+    DoStep {
+        t: TimeArg,
+        h: f64,
+        no_set_prior: bool,
+    },
     CancelStep,
-    GetStatus { which: u8, kind: c_int },
+    GetStatus {
+        which: u8,
+        kind: c_int,
+    },
     GetFmuState,
-    SetFmuState { slot: usize },
-    FreeFmuState { slot: usize },
-    SerializeRoundTrip { slot: usize, short_buffer: bool },
-    Deserialize { bytes: Vec<u8>, from_slot: Option<(usize, usize, u8)> },
-    InputDerivatives { vrs: Vec<u32>, orders: Vec<c_int>, values: Vec<f64> },
-    OutputDerivatives { vrs: Vec<u32> },
-    DirectionalDerivative { n: usize },
-    DebugLogging { on: bool, cats: Vec<&'static str> },
-    NullComponent { which: u8 },
+    SetFmuState {
+        slot: usize,
+    },
+    FreeFmuState {
+        slot: usize,
+    },
+    SerializeRoundTrip {
+        slot: usize,
+        short_buffer: bool,
+    },
+    Deserialize {
+        bytes: Vec<u8>,
+        from_slot: Option<(usize, usize, u8)>,
+    },
+    InputDerivatives {
+        vrs: Vec<u32>,
+        orders: Vec<c_int>,
+        values: Vec<f64>,
+    },
+    OutputDerivatives {
+        vrs: Vec<u32>,
+    },
+    DirectionalDerivative {
+        n: usize,
+    },
+    DebugLogging {
+        on: bool,
+        cats: Vec<&'static str>,
+    },
+    NullComponent {
+        which: u8,
+    },
     /// All six λ at once (0 or 1 m: forces far beyond anything physical).
-    Destabilize { lambda: f64 },
+    Destabilize {
+        lambda: f64,
+    },
 }
 
 fn real_vrs() -> &'static Vec<u32> {
@@ -171,7 +228,11 @@ fn value_for(vr: u32) -> BoxedStrategy<f64> {
 }
 
 fn set_real_op() -> impl Strategy<Value = Op> {
-    (proptest::collection::vec(any_vr(real_vrs().clone()), 0..4), any::<bool>(), 0u8..10)
+    (
+        proptest::collection::vec(any_vr(real_vrs().clone()), 0..4),
+        any::<bool>(),
+        0u8..10,
+    )
         .prop_flat_map(|(vrs, flag, null_roll)| {
             let values: Vec<BoxedStrategy<f64>> = vrs.iter().map(|&vr| value_for(vr)).collect();
             (Just(vrs), values, Just(flag && null_roll == 0))
@@ -248,18 +309,24 @@ fn op_strategy() -> impl Strategy<Value = Op> {
 /// Sequences: most start with a normal initialization, so that the later
 /// states get their share of calls.
 fn sequence_strategy() -> impl Strategy<Value = Vec<Op>> {
-    (prop::bool::weighted(0.7), proptest::collection::vec(op_strategy(), 1..48)).prop_map(
-        |(start, ops)| {
+    (
+        prop::bool::weighted(0.7),
+        proptest::collection::vec(op_strategy(), 1..48),
+    )
+        .prop_map(|(start, ops)| {
             let mut v = Vec::with_capacity(ops.len() + 3);
             if start {
-                v.push(Op::Setup { tol: None, start: 0.0, stop: None });
+                v.push(Op::Setup {
+                    tol: None,
+                    start: 0.0,
+                    stop: None,
+                });
                 v.push(Op::EnterInit);
                 v.push(Op::ExitInit);
             }
             v.extend(ops);
             v
-        },
-    )
+        })
 }
 
 struct Fixture {
@@ -311,7 +378,8 @@ fn allowed(set: &[Status], s: Status) -> bool {
 
 impl Runner<'_> {
     fn check(&mut self, op: &Op, got: Status, expect: &[Status]) -> Result<(), TestCaseError> {
-        self.log.push(format!("{op:?} [{:?}] -> {}", self.m.st, status_name(got)));
+        self.log
+            .push(format!("{op:?} [{:?}] -> {}", self.m.st, status_name(got)));
         {
             let name = format!("{op:?}");
             let name = name.split([' ', '{', '(']).next().unwrap_or("").to_string();
@@ -340,13 +408,19 @@ impl Runner<'_> {
     }
 
     fn get_legal(&self) -> bool {
-        matches!(self.m.st, St::Init | St::StepComplete | St::StepFailed | St::Terminated)
+        matches!(
+            self.m.st,
+            St::Init | St::StepComplete | St::StepFailed | St::Terminated
+        )
     }
     fn set_legal(&self) -> bool {
         matches!(self.m.st, St::Instantiated | St::Init | St::StepComplete)
     }
     fn status_legal(&self) -> bool {
-        matches!(self.m.st, St::StepComplete | St::StepFailed | St::Terminated)
+        matches!(
+            self.m.st,
+            St::StepComplete | St::StepFailed | St::Terminated
+        )
     }
 
     fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
@@ -363,8 +437,8 @@ impl Runner<'_> {
                         stop.is_some() as c_int,
                         stop.unwrap_or(0.0),
                     );
-                    let valid = start.is_finite()
-                        && stop.is_none_or(|e| e.is_finite() && e >= *start);
+                    let valid =
+                        start.is_finite() && stop.is_none_or(|e| e.is_finite() && e >= *start);
                     let legal = self.m.st == St::Instantiated;
                     self.check(op, s, if legal && valid { &[OK] } else { &[ERROR] })?;
                     if s == OK {
@@ -409,9 +483,15 @@ impl Runner<'_> {
                 }
                 Op::GetReal { vrs, null } => {
                     let mut out = vec![0.0f64; vrs.len()];
-                    let p = if *null { ptr::null_mut() } else { out.as_mut_ptr() };
+                    let p = if *null {
+                        ptr::null_mut()
+                    } else {
+                        out.as_mut_ptr()
+                    };
                     let s = (api.get_real)(c, vrs.as_ptr(), vrs.len(), p);
-                    let known = vrs.iter().all(|&v| variables::find(VarType::Real, v).is_some());
+                    let known = vrs
+                        .iter()
+                        .all(|&v| variables::find(VarType::Real, v).is_some());
                     let valid = known && (!*null || vrs.is_empty());
                     // In initializationMode outputs need the simulator, which
                     // changed parameters may keep from starting.
@@ -464,16 +544,36 @@ impl Runner<'_> {
                 Op::GetBoolean { vrs } => {
                     let mut out = vec![0 as c_int; vrs.len()];
                     let s = (api.get_boolean)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr());
-                    let valid = vrs.iter().all(|&v| variables::find(VarType::Boolean, v).is_some());
-                    self.check(op, s, if self.get_legal() && valid { &[OK] } else { &[ERROR] })?;
+                    let valid = vrs
+                        .iter()
+                        .all(|&v| variables::find(VarType::Boolean, v).is_some());
+                    self.check(
+                        op,
+                        s,
+                        if self.get_legal() && valid {
+                            &[OK]
+                        } else {
+                            &[ERROR]
+                        },
+                    )?;
                 }
                 Op::SetBoolean { vrs, values } => {
                     let s = (api.set_boolean)(c, vrs.as_ptr(), vrs.len(), values.as_ptr());
-                    let known = vrs.iter().all(|&v| variables::find(VarType::Boolean, v).is_some());
+                    let known = vrs
+                        .iter()
+                        .all(|&v| variables::find(VarType::Boolean, v).is_some());
                     // The only Boolean is the fixed parameter `isometric`.
                     let valid = known
                         && (vrs.is_empty() || matches!(self.m.st, St::Instantiated | St::Init));
-                    self.check(op, s, if self.set_legal() && valid { &[OK] } else { &[ERROR] })?;
+                    self.check(
+                        op,
+                        s,
+                        if self.set_legal() && valid {
+                            &[OK]
+                        } else {
+                            &[ERROR]
+                        },
+                    )?;
                     if s == OK && !vrs.is_empty() {
                         self.m.params_dirty = true;
                     }
@@ -500,7 +600,13 @@ impl Runner<'_> {
                     let text = CString::new("x%s%n#r1#").unwrap();
                     let vals: Vec<*const c_char> = vrs
                         .iter()
-                        .map(|_| if *null_string { ptr::null() } else { text.as_ptr() })
+                        .map(|_| {
+                            if *null_string {
+                                ptr::null()
+                            } else {
+                                text.as_ptr()
+                            }
+                        })
                         .collect();
                     let s = (api.set_string)(c, vrs.as_ptr(), vrs.len(), vals.as_ptr());
                     let ok = self.set_legal() && vrs.is_empty();
@@ -509,9 +615,7 @@ impl Runner<'_> {
                 Op::DoStep { t, h, no_set_prior } => {
                     let tc = match t {
                         TimeArg::Current => self.m.time,
-                        TimeArg::NearlyCurrent => {
-                            self.m.time + 0.1 * time_tolerance(self.m.time)
-                        }
+                        TimeArg::NearlyCurrent => self.m.time + 0.1 * time_tolerance(self.m.time),
                         TimeArg::Off(d) => self.m.time + d,
                     };
                     let legal = self.m.st == St::StepComplete;
@@ -617,7 +721,10 @@ impl Runner<'_> {
                     if p.is_null() {
                         return Err(TestCaseError::fail("fmi2GetFMUstate gave NULL with fmi2OK"));
                     }
-                    self.saved.push(Saved { ptr: p, model: self.m.clone() });
+                    self.saved.push(Saved {
+                        ptr: p,
+                        model: self.m.clone(),
+                    });
                 }
                 Op::SetFmuState { slot } => {
                     if self.saved.is_empty() {
@@ -674,7 +781,12 @@ impl Runner<'_> {
                         let s = (api.serialized_fmu_state_size)(c, self.saved[k].ptr, &mut size);
                         self.check(op, s, &[OK])?;
                         data = vec![0u8; size];
-                        let s = (api.serialize_fmu_state)(c, self.saved[k].ptr, data.as_mut_ptr(), size);
+                        let s = (api.serialize_fmu_state)(
+                            c,
+                            self.saved[k].ptr,
+                            data.as_mut_ptr(),
+                            size,
+                        );
                         self.check(op, s, &[OK])?;
                         // Corrupt one byte or cut the tail.
                         if pos % 2 == 0 {
@@ -694,7 +806,11 @@ impl Runner<'_> {
                         self.check(op, s, &[OK])?;
                     }
                 }
-                Op::InputDerivatives { vrs, orders, values } => {
+                Op::InputDerivatives {
+                    vrs,
+                    orders,
+                    values,
+                } => {
                     let s = (api.set_real_input_derivatives)(
                         c,
                         vrs.as_ptr(),
@@ -827,7 +943,11 @@ fn run_case(ops: &[Op]) -> Result<(), TestCaseError> {
     let got = ramp_run(&r.inst, 0.2, 0.001);
     let other = ramp_run(&bystander, 0.2, 0.001);
     let expect = reference();
-    prop_assert_eq!(&got, expect, "after Reset the run differs from the reference");
+    prop_assert_eq!(
+        &got,
+        expect,
+        "after Reset the run differs from the reference"
+    );
     prop_assert_eq!(&other, expect, "the bystander instance was disturbed");
     Ok(())
 }
@@ -905,7 +1025,13 @@ fn instantiate_refuses_bad_arguments() {
         ("NULL GUID", name.as_ptr(), 1, ptr::null(), &cb),
         ("ModelExchange", name.as_ptr(), 0, guid_ok.as_ptr(), &cb),
         ("fmuType 7", name.as_ptr(), 7, guid_ok.as_ptr(), &cb),
-        ("NULL callbacks", name.as_ptr(), 1, guid_bad.as_ptr(), ptr::null()),
+        (
+            "NULL callbacks",
+            name.as_ptr(),
+            1,
+            guid_bad.as_ptr(),
+            ptr::null(),
+        ),
     ];
     for (what, n, ty, g, cbp) in cases {
         sink.clear();
@@ -917,11 +1043,26 @@ fn instantiate_refuses_bad_arguments() {
         println!("{what}: NULL, logged {:?}", sink.last());
     }
     // NULL callbacks with otherwise good arguments: allowed or refused, no crash.
-    let c = unsafe { (api.instantiate)(name.as_ptr(), 1, guid_ok.as_ptr(), uri.as_ptr(), ptr::null(), 0, 0) };
+    let c = unsafe {
+        (api.instantiate)(
+            name.as_ptr(),
+            1,
+            guid_ok.as_ptr(),
+            uri.as_ptr(),
+            ptr::null(),
+            0,
+            0,
+        )
+    };
     unsafe { (api.free_instance)(c) };
     // A NULL resource location is fine (no resources are used).
-    let c = unsafe { (api.instantiate)(name.as_ptr(), 1, guid_ok.as_ptr(), ptr::null(), &cb, 0, 1) };
-    assert!(!c.is_null(), "NULL fmuResourceLocation refused: {}", sink.last());
+    let c =
+        unsafe { (api.instantiate)(name.as_ptr(), 1, guid_ok.as_ptr(), ptr::null(), &cb, 0, 1) };
+    assert!(
+        !c.is_null(),
+        "NULL fmuResourceLocation refused: {}",
+        sink.last()
+    );
     unsafe { (api.free_instance)(c) };
     unsafe { (api.free_instance)(ptr::null_mut()) };
 }

@@ -15,11 +15,12 @@ fn ten_thousand_instance_cycles_do_not_grow_the_rss() {
     let dir = unzipped_fmu("rss");
     let work = dir.parent().unwrap().to_path_buf();
     let exe = compile_c(&["examples/c/cycles.c"], &work.join("cycles"), &[]);
-    let stdout = run_ok(Command::new(&exe).arg(&dir).args([
-        "10000",
-        "10",
-        &MAX_GROWTH_KIB.to_string(),
-    ]));
+    let stdout =
+        run_ok(
+            Command::new(&exe)
+                .arg(&dir)
+                .args(["10000", "10", &MAX_GROWTH_KIB.to_string()]),
+        );
     println!("{stdout}");
     assert!(stdout.contains("growth"), "{stdout}");
 }
@@ -34,7 +35,9 @@ fn the_rss_check_notices_a_leak() {
         &work.join("cycles-leaky"),
         &["-DCYCLES_INJECT_LEAK=4096"],
     );
-    let out = run(Command::new(&exe).arg(&dir).args(["2000", "2", &MAX_GROWTH_KIB.to_string()]));
+    let out = run(Command::new(&exe)
+        .arg(&dir)
+        .args(["2000", "2", &MAX_GROWTH_KIB.to_string()]));
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}");
     assert_eq!(out.status.code(), Some(1), "leak not noticed: {stdout}");

@@ -70,7 +70,12 @@ fn zero_lambda_ends_in_discard_with_a_message_and_the_state_restores() {
     let inst = Inst::new(&fx.api, &fx.dir, "zero-lambda");
     inst.start(None);
     let mut saved: *mut c_void = ptr::null_mut();
-    unsafe { inst.ok((fx.api.get_fmu_state)(inst.c, &mut saved), "fmi2GetFMUstate") };
+    unsafe {
+        inst.ok(
+            (fx.api.get_fmu_state)(inst.c, &mut saved),
+            "fmi2GetFMUstate",
+        )
+    };
 
     let lam = lambda_vrs();
     inst.set(&lam, &[0.0; 6]);
@@ -103,10 +108,19 @@ fn zero_lambda_ends_in_discard_with_a_message_and_the_state_restores() {
     );
     unsafe {
         let mut last = f64::NAN;
-        inst.ok((fx.api.get_real_status)(inst.c, 2, &mut last), "fmi2GetRealStatus(fmi2LastSuccessfulTime)");
-        assert!(last.is_finite() && last <= t + h + 1e-12, "last successful time {last}");
+        inst.ok(
+            (fx.api.get_real_status)(inst.c, 2, &mut last),
+            "fmi2GetRealStatus(fmi2LastSuccessfulTime)",
+        );
+        assert!(
+            last.is_finite() && last <= t + h + 1e-12,
+            "last successful time {last}"
+        );
         let mut terminated = 0;
-        inst.ok((fx.api.get_boolean_status)(inst.c, 3, &mut terminated), "fmi2GetBooleanStatus(fmi2Terminated)");
+        inst.ok(
+            (fx.api.get_boolean_status)(inst.c, 3, &mut terminated),
+            "fmi2GetBooleanStatus(fmi2Terminated)",
+        );
         println!("last successful time {last} s, terminated flag {terminated}");
     }
     if status == DISCARD {
@@ -119,14 +133,25 @@ fn zero_lambda_ends_in_discard_with_a_message_and_the_state_restores() {
     // the reference.
     unsafe { inst.ok((fx.api.set_fmu_state)(inst.c, saved), "fmi2SetFMUstate") };
     let got = ramp_run(&inst, 0.5, 0.001);
-    assert_eq!(got, reference_hand(0.5, 0.001), "run after restoring the state");
+    assert_eq!(
+        got,
+        reference_hand(0.5, 0.001),
+        "run after restoring the state"
+    );
     // And Reset works as well.
     unsafe {
-        inst.ok((fx.api.free_fmu_state)(inst.c, &mut saved), "fmi2FreeFMUstate");
+        inst.ok(
+            (fx.api.free_fmu_state)(inst.c, &mut saved),
+            "fmi2FreeFMUstate",
+        );
         inst.ok((fx.api.reset)(inst.c), "fmi2Reset");
     }
     inst.start(None);
-    assert_eq!(ramp_run(&inst, 0.5, 0.001), reference_hand(0.5, 0.001), "run after Reset");
+    assert_eq!(
+        ramp_run(&inst, 0.5, 0.001),
+        reference_hand(0.5, 0.001),
+        "run after Reset"
+    );
 }
 
 /// Runs one DoStep on another thread; gives up after `limit` (the instance is
@@ -170,7 +195,10 @@ fn huge_step_without_stop_time_is_refused_quickly() {
                  (it integrates every internal step of the whole interval)"
             );
         };
-        println!("h = {h:e}: {} after {took:?}; FMU said: {msg}", status_name(s));
+        println!(
+            "h = {h:e}: {} after {took:?}; FMU said: {msg}",
+            status_name(s)
+        );
         if s == OK {
             assert_finite(&inst, "after an fmi2OK huge step");
         } else {

@@ -53,12 +53,21 @@ fn bytes(lines: &[String], key: &str) -> u64 {
         .unwrap()
 }
 
-fn memcheck(args: &[&str], exe: &std::path::Path, prog_args: &[String], env: &[(&str, &str)]) -> Vec<String> {
+fn memcheck(
+    args: &[&str],
+    exe: &std::path::Path,
+    prog_args: &[String],
+    env: &[(&str, &str)],
+) -> Vec<String> {
     let mut cmd = Command::new("valgrind");
-    cmd.args(["--error-exitcode=1", "--leak-check=full", "--keep-debuginfo=yes"])
-        .args(args)
-        .arg(exe)
-        .args(prog_args);
+    cmd.args([
+        "--error-exitcode=1",
+        "--leak-check=full",
+        "--keep-debuginfo=yes",
+    ])
+    .args(args)
+    .arg(exe)
+    .args(prog_args);
     for (k, v) in env {
         cmd.env(k, v);
     }
@@ -91,21 +100,33 @@ fn harness_under_memcheck_has_no_errors_and_no_leaks() {
     // Library kept loaded: everything not freed must be still reachable
     // (process-wide statics), nothing definitely or indirectly lost.
     let kept = memcheck(
-        &["--show-leak-kinds=definite,indirect", "--errors-for-leak-kinds=definite,indirect"],
+        &[
+            "--show-leak-kinds=definite,indirect",
+            "--errors-for-leak-kinds=definite,indirect",
+        ],
         &exe,
         &args,
         &[("HARNESS_KEEP_LOADED", "1")],
     );
-    println!("harness, 200 steps, library kept loaded:\n  {}", kept.join("\n  "));
+    println!(
+        "harness, 200 steps, library kept loaded:\n  {}",
+        kept.join("\n  ")
+    );
     assert_eq!(bytes(&kept, "ERROR SUMMARY"), 0);
 
     // With dlclose: still no invalid access; what the unloaded library's
     // statics held (variable table, GUID string) is lost once per load.
     let closed = memcheck(&["--errors-for-leak-kinds=none"], &exe, &args, &[]);
-    println!("harness, 200 steps, dlclose at the end:\n  {}", closed.join("\n  "));
+    println!(
+        "harness, 200 steps, dlclose at the end:\n  {}",
+        closed.join("\n  ")
+    );
     assert_eq!(bytes(&closed, "ERROR SUMMARY"), 0);
     let lost = bytes(&closed, "definitely lost:") + bytes(&closed, "indirectly lost:");
-    assert!(lost < 64 * 1024, "{lost} bytes lost per load of the library");
+    assert!(
+        lost < 64 * 1024,
+        "{lost} bytes lost per load of the library"
+    );
 }
 
 #[test]
@@ -120,12 +141,20 @@ fn instance_cycles_under_memcheck_leave_nothing_behind() {
         let lines = memcheck(
             &["--errors-for-leak-kinds=none"],
             &exe,
-            &[dir.display().to_string(), cycles.into(), "5".into(), "100000".into()],
+            &[
+                dir.display().to_string(),
+                cycles.into(),
+                "5".into(),
+                "100000".into(),
+            ],
             &[],
         );
         println!("{cycles} instance cycles:\n  {}", lines.join("\n  "));
         assert_eq!(bytes(&lines, "ERROR SUMMARY"), 0);
         in_use.push(bytes(&lines, "in use at exit"));
     }
-    assert_eq!(in_use[0], in_use[1], "memory in use at exit grows with the number of instances");
+    assert_eq!(
+        in_use[0], in_use[1],
+        "memory in use at exit grows with the number of instances"
+    );
 }

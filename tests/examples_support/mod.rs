@@ -177,7 +177,11 @@ pub fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
             l.split(',')
-                .map(|x| x.trim().parse::<f64>().unwrap_or_else(|_| panic!("bad number {x:?}")))
+                .map(|x| {
+                    x.trim()
+                        .parse::<f64>()
+                        .unwrap_or_else(|_| panic!("bad number {x:?}"))
+                })
                 .collect::<Vec<f64>>()
         })
         .collect();
@@ -211,7 +215,8 @@ pub fn status_name(s: Status) -> &'static str {
 /// The logger as the FMU calls it. It is variadic in C; this one reads the
 /// fixed arguments only (x86-64 SysV: the same registers), keeping the
 /// message format as text.
-pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char);
+pub type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char);
 
 #[repr(C)]
 pub struct Callbacks {
@@ -395,10 +400,13 @@ impl<'a> Inst<'a> {
         let name = CString::new(name).unwrap();
         let guid = CString::new(guid(dir)).unwrap();
         let uri = CString::new(format!("file://{}/resources", dir.display())).unwrap();
-        let c = unsafe {
-            (api.instantiate)(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &*cb, 0, 1)
-        };
-        assert!(!c.is_null(), "fmi2Instantiate returned NULL: {}", sink.last());
+        let c =
+            unsafe { (api.instantiate)(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &*cb, 0, 1) };
+        assert!(
+            !c.is_null(),
+            "fmi2Instantiate returned NULL: {}",
+            sink.last()
+        );
         Inst {
             api,
             c,
@@ -432,8 +440,14 @@ impl<'a> Inst<'a> {
                 ),
                 "fmi2SetupExperiment",
             );
-            self.ok((self.api.enter_initialization_mode)(self.c), "fmi2EnterInitializationMode");
-            self.ok((self.api.exit_initialization_mode)(self.c), "fmi2ExitInitializationMode");
+            self.ok(
+                (self.api.enter_initialization_mode)(self.c),
+                "fmi2EnterInitializationMode",
+            );
+            self.ok(
+                (self.api.exit_initialization_mode)(self.c),
+                "fmi2ExitInitializationMode",
+            );
         }
     }
 
