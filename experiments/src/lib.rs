@@ -229,6 +229,36 @@ fn thin(v: &[f64], r: std::ops::Range<usize>, every: usize) -> Vec<f64> {
     v[r].iter().step_by(every).copied().collect()
 }
 
+/// The last cycle's equilibrium path (light, unlabelled) and hand path.
+fn hand_and_equilibrium(o: &Outcome, color: plotters::style::RGBColor, label: String) -> [Line; 2] {
+    let r = last_cycle(o);
+    let rec = &o.record;
+    let path = |x: &str, y: &str| {
+        (
+            thin(rec.get(x).unwrap(), r.clone(), 4),
+            thin(rec.get(y).unwrap(), r.clone(), 4),
+        )
+    };
+    let (ex, ey) = path("equilibrium.x", "equilibrium.y");
+    let (hx, hy) = path("hand.x", "hand.y");
+    [
+        Line {
+            label: String::new(),
+            xs: ex,
+            ys: ey,
+            color: light(color),
+            width: 1,
+        },
+        Line {
+            label,
+            xs: hx,
+            ys: hy,
+            color,
+            width: 2,
+        },
+    ]
+}
+
 fn figures_for(outcomes: &[Outcome], dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
     let find = |name: &str| outcomes.iter().find(|o| o.condition.name == name);
@@ -245,23 +275,8 @@ fn figures_for(outcomes: &[Outcome], dir: &Path) -> Result<Vec<PathBuf>, String>
                 })
                 .enumerate()
             {
-                let r = last_cycle(o);
-                let rec = &o.record;
-                let c = PALETTE[k % PALETTE.len()];
-                lines.push(Line {
-                    label: String::new(),
-                    xs: thin(rec.get("equilibrium.x").unwrap(), r.clone(), 4),
-                    ys: thin(rec.get("equilibrium.y").unwrap(), r.clone(), 4),
-                    color: light(c),
-                    width: 1,
-                });
-                lines.push(Line {
-                    label: format!("{}°", o.condition.orientation_deg.unwrap_or(0.0)),
-                    xs: thin(rec.get("hand.x").unwrap(), r.clone(), 4),
-                    ys: thin(rec.get("hand.y").unwrap(), r, 4),
-                    color: c,
-                    width: 2,
-                });
+                let label = format!("{}°", o.condition.orientation_deg.unwrap_or(0.0));
+                lines.extend(hand_and_equilibrium(o, PALETTE[k % PALETTE.len()], label));
             }
             if lines.is_empty() {
                 continue;
@@ -284,23 +299,8 @@ fn figures_for(outcomes: &[Outcome], dir: &Path) -> Result<Vec<PathBuf>, String>
         .filter(|o| o.condition.kind == Kind::Circle)
         .enumerate()
     {
-        let r = last_cycle(o);
-        let rec = &o.record;
-        let c = PALETTE[k];
-        lines.push(Line {
-            label: String::new(),
-            xs: thin(rec.get("equilibrium.x").unwrap(), r.clone(), 4),
-            ys: thin(rec.get("equilibrium.y").unwrap(), r.clone(), 4),
-            color: light(c),
-            width: 1,
-        });
-        lines.push(Line {
-            label: format!("{:.1} Hz", o.condition.rate_hz),
-            xs: thin(rec.get("hand.x").unwrap(), r.clone(), 4),
-            ys: thin(rec.get("hand.y").unwrap(), r, 4),
-            color: c,
-            width: 2,
-        });
+        let label = format!("{:.1} Hz", o.condition.rate_hz);
+        lines.extend(hand_and_equilibrium(o, PALETTE[k], label));
     }
     if !lines.is_empty() {
         let p = dir.join("paths_circle.svg");

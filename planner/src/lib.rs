@@ -261,17 +261,23 @@ impl Plan {
     }
 }
 
-/// Reads a λ CSV as written by [`Plan::write_csv`]: times and λ sets.
-pub fn read_lambda_csv<R: Read>(r: R) -> Result<(Vec<f64>, Vec<[f64; MUSCLE_COUNT]>), PlanError> {
+/// A trimming CSV reader and its header row.
+fn csv_with_header<R: Read>(r: R) -> Result<(csv::Reader<R>, Vec<String>), PlanError> {
     let mut rd = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(r);
-    let header: Vec<String> = rd
+    let header = rd
         .headers()
         .map_err(|e| PlanError::Csv(e.to_string()))?
         .iter()
         .map(|s| s.to_string())
         .collect();
+    Ok((rd, header))
+}
+
+/// Reads a λ CSV as written by [`Plan::write_csv`]: times and λ sets.
+pub fn read_lambda_csv<R: Read>(r: R) -> Result<(Vec<f64>, Vec<[f64; MUSCLE_COUNT]>), PlanError> {
+    let (mut rd, header) = csv_with_header(r)?;
     let col = |name: &str| {
         header
             .iter()
@@ -495,15 +501,7 @@ pub struct ViaList {
 
 /// Reads a via-point CSV (header with `x`, `y` and optionally `time`).
 pub fn read_via_csv<R: Read>(r: R) -> Result<ViaList, PlanError> {
-    let mut rd = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(r);
-    let header: Vec<String> = rd
-        .headers()
-        .map_err(|e| PlanError::Csv(e.to_string()))?
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let (mut rd, header) = csv_with_header(r)?;
     let find = |n: &str| header.iter().position(|h| h == n);
     let (xc, yc) = match (find("x"), find("y")) {
         (Some(x), Some(y)) => (x, y),
