@@ -614,7 +614,7 @@ fn build() -> Vec<Variable> {
     b.param(
         "integration.step".into(),
         S,
-        "Fixed internal integration step (RK4); doStep sub-steps with steps no longer than this"
+        "Longest internal integration step: doStep takes equal internal steps no longer than this (second-order Adams-Bashforth, one evaluation per step)"
             .into(),
         Field::IntegrationStep,
     );

@@ -729,20 +729,22 @@ fn intermediate_updates_follow_the_protocol_and_allow_an_early_return() {
         },
     );
     inst.start(0.0, None);
-    // 10 ms with the default 2 ms internal step: 5 internal steps, each
-    // asked for its end input, then reported finished.
+    // 10 ms in default internal steps (1 ms: 10 of them), each asked for
+    // its end input, then reported finished.
+    let dt = lambda_arm::model::Parameters::default().integration_step;
+    let n = (0.01 / dt).round() as usize;
     inst.step_ok(0.0, 0.01);
     let ups = inst.env.updates.lock().unwrap().clone();
-    assert_eq!(ups.len(), 10, "{ups:?}");
+    assert_eq!(ups.len(), 2 * n, "{ups:?}");
     for (k, pair) in ups.chunks(2).enumerate() {
-        let end = (k + 1) as f64 * 0.002;
+        let end = (k + 1) as f64 * dt;
         assert!((pair[0].time - end).abs() < 1e-15 && pair[1].time == pair[0].time);
         assert!(pair[0].set_requested && !pair[0].get_allowed && !pair[0].step_finished);
         assert!(!pair[1].set_requested && pair[1].get_allowed && pair[1].step_finished);
         assert!(!pair[0].can_return_early);
         assert_eq!(
             pair[1].can_return_early,
-            k < 4,
+            k + 1 < n,
             "the last internal step ends the step"
         );
     }

@@ -430,8 +430,8 @@ fn fmpy_simulates_the_fmi3_fmu_with_a_lambda_step_like_the_rust_plant() {
 /// FMI 3.0's replacement of input derivatives, through fmpy: FMU3Slave with
 /// the six λ as requiredIntermediateVariables and an intermediateUpdate
 /// callback that sets them at each internal step's end (fmpy's interpolation
-/// of the λ table there), 10 ms communication steps, so each step has five
-/// 2 ms internal steps (tests/python/fmpy_fmi3_intermediate.py). The same
+/// of the λ table there), 10 ms communication steps, so each step has ten
+/// 1 ms internal steps (tests/python/fmpy_fmi3_intermediate.py). The same
 /// ramps as the Rust plant ramping λ over each 10 ms step from the table's
 /// value at its start to the value at its end, to within 1e-12 m (the
 /// table's knots lie on step boundaries, so both follow the table itself, up
@@ -459,9 +459,11 @@ fn fmpy_fmi3_intermediate_updates_ramp_inputs_like_the_rust_plant() {
         .arg(H.to_string())
         .arg(STEPS.to_string()));
     let report = String::from_utf8_lossy(&out.stdout);
-    // Five internal steps of 2 ms in each 10 ms step, each asking for inputs.
+    // H / integration.step internal steps in each step, each asking for
+    // inputs.
+    let per_step = (H / Parameters::default().integration_step).round() as usize;
     assert!(
-        report.contains(&format!("asking for inputs: {}", 5 * STEPS)),
+        report.contains(&format!("asking for inputs: {}", per_step * STEPS)),
         "{report}"
     );
     let params = Parameters::default();

@@ -132,10 +132,13 @@ pub struct Parameters {
     pub isometric: Isometric,
     /// Passive viscosity of each joint (N m s/rad) [chosen], see the default.
     pub joint_viscosity: [f64; 2],
-    /// Fixed internal integration step (s) [chosen]: 2 ms, a twelfth of the
-    /// force filter's time constant and a fifteenth of the reflex delay. The
-    /// benchmark measures it within 2e-7 m of a 10× finer step over a 10 s
-    /// ellipse (the target is 1e-4 m).
+    /// Longest internal integration step (s) [chosen]: 1 ms, the
+    /// communication step of the paper's reproduction, a 25th of the force
+    /// filter's time constant and a 30th of the reflex delay. doStep takes
+    /// equal internal steps no longer than this (second-order Adams–Bashforth,
+    /// see `sim.rs`). Over 10 s ellipses the hand stays within 2e-5 m of a
+    /// 10× finer step (the target is 1e-4 m; `tests/accuracy.rs`, the
+    /// benchmark and docs/performance.md).
     pub integration_step: f64,
 }
 
@@ -214,7 +217,7 @@ impl Default for Parameters {
                 hand: [0.0, 0.40],
             },
             joint_viscosity: DEFAULT_JOINT_VISCOSITY,
-            integration_step: 0.002,
+            integration_step: 0.001,
         }
     }
 }

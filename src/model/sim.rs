@@ -1,5 +1,16 @@
-//! Time integration: the state, the reflex-delay history, fixed-step RK4 with
-//! sub-stepping, and the outputs computed from the state and its derivative.
+//! Time integration: the state, the reflex-delay history, fixed-step
+//! second-order Adams–Bashforth (AB2) with sub-stepping, and the outputs
+//! computed from the state and its derivative.
+//!
+//! Each internal step evaluates the dynamics once, at the state it starts
+//! from; that evaluation also gives the delay line's sample and the
+//! outputs. AB2 combines it with the previous step's derivative:
+//! y₁ = y₀ + h [(1 + ω/2) f₀ − (ω/2) f₋₁], ω = h / h₋₁ (variable-step
+//! form). Without a usable previous derivative (the first step, an input
+//! that jumped since the previous step ended, or a step more than twice the
+//! previous one) the step is a Heun step (explicit trapezoid, two
+//! evaluations), which is second order as well. See docs/performance.md for
+//! the accuracy against a 10× finer step and against the RK4 it replaced.
 //!
 //! What the state alone determines (trigonometry, muscle kinematics and
 //! forces, joint torques: [`Kinetics`]) is worked out once per state and
@@ -135,6 +146,35 @@ impl std::fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
+/// The previous internal step's derivative, for AB2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Previous {
+    /// Its length (s).
+    step: f64,
+    /// The derivative at its start.
+    derivative: State,
+    /// The inputs at its end (where its ramp arrived).
+    end_inputs: Inputs,
+}
+
+/// Whether the inputs `u` continue from where the previous step's ramp ended
+/// (equal up to rounding): otherwise they jumped, and a derivative from
+/// before the jump must not be extrapolated.
+fn continues(end: &Inputs, u: &Inputs) -> bool {
+    let near = |a: &f64, b: &f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
+    end.lambda.iter().zip(&u.lambda).all(|(a, b)| near(a, b))
+        && end
+            .hand_force
+            .iter()
+            .zip(&u.hand_force)
+            .all(|(a, b)| near(a, b))
+}
+
+/// AB2 takes the previous derivative only for steps at most this many times
+/// longer than the previous one (the variable-step form stays zero-stable
+/// below 1 + √2).
+const MAX_STEP_RATIO: f64 = 2.0;
+
 /// Joint speeds beyond this (rad/s, about 57 000 °/s) are no human movement:
 /// the integration has gone unstable, so the step is refused.
 pub const DIVERGENCE_SPEED: f64 = 1.0e3;
@@ -229,6 +269,9 @@ pub struct Simulator {
     rates: InputRates,
     state: State,
     history: VecDeque<Sample>,
+    /// The previous internal step, for AB2 (`None`: the next step is a Heun
+    /// step).
+    previous: Option<Previous>,
     equilibrium_lambda: [f64; MUSCLE_COUNT],
     equilibrium_error: Option<StaticsError>,
     /// The kinetics of `state` (always up to date).
@@ -252,6 +295,7 @@ impl Clone for Simulator {
             rates: self.rates,
             state: self.state,
             history: self.history.clone(),
+            previous: self.previous,
             equilibrium_lambda: self.equilibrium_lambda,
             equilibrium_error: self.equilibrium_error.clone(),
             here: self.here.clone(),
@@ -269,6 +313,7 @@ impl Clone for Simulator {
         self.rates = source.rates;
         self.state = source.state;
         self.history.clone_from(&source.history);
+        self.previous = source.previous;
         self.equilibrium_lambda = source.equilibrium_lambda;
         self.equilibrium_error.clone_from(&source.equilibrium_error);
         self.here.clone_from(&source.here);
@@ -312,6 +357,7 @@ impl Simulator {
             velocity: kin.velocity,
         });
         let paths = MusclePaths::new(params);
+        let previous = None;
         let sim = Simulator {
             here: Derived(kinetics(params, &paths, &state)),
             params: params.clone(),
@@ -321,6 +367,7 @@ impl Simulator {
             rates: InputRates::default(),
             state,
             history,
+            previous,
             equilibrium_lambda,
             equilibrium_error,
             drive: Derived::default(),
@@ -444,7 +491,7 @@ impl Simulator {
                 t0 + (k + 1) as f64 * sub
             };
             let step = tb - ta;
-            match self.rk4(ta, step, &inputs_at) {
+            match self.step(ta, step, &inputs_at) {
                 Ok((next, drive_end)) => {
                     self.state = next;
                     self.here.0 = kinetics(&self.params, &self.paths, &next);
@@ -471,39 +518,48 @@ impl Simulator {
         result
     }
 
-    /// One RK4 step from the current state at `t`; also returns the drive at
-    /// the step's end, for the next step's first stage.
-    fn rk4(
-        &self,
+    /// One internal step from the current state at `t` (AB2, or Heun
+    /// without a usable previous step); also returns the drive at the
+    /// step's end if it was worked out, for the outputs and the next step.
+    fn step(
+        &mut self,
         t: f64,
         h: f64,
         inputs_at: &dyn Fn(f64) -> Inputs,
     ) -> Result<(State, Option<DriveAt>), String> {
-        let tm = t + 0.5 * h;
         let te = t + h;
-        let (u0, um, ue) = (inputs_at(t), inputs_at(tm), inputs_at(te));
-        // With a delay the drive does not depend on the stage state, so it is
-        // worked out once per stage time (stages 2 and 3 share one; the first
-        // is usually the last of the step before).
-        let (d0, dm, de) = (
-            self.kept_drive(t, &u0),
-            self.delayed_drive(tm, &um),
-            self.delayed_drive(te, &ue),
-        );
+        let u0 = inputs_at(t);
+        // With a delay the drive does not depend on the state, so it is
+        // worked out once per time (often kept from the outputs read at t).
+        let d0 = self.kept_drive(t, &u0);
         let s = &self.state;
-        let k1 = self.derivative(s, &self.here.0, d0.as_ref(), &u0);
-        let stage = |a: f64, k: &State, d: Option<&Drive>, u: &Inputs| {
-            let y = s.axpy(a, k);
-            self.derivative(&y, &kinetics(&self.params, &self.paths, &y), d, u)
+        let f0 = self.derivative(s, &self.here.0, d0.as_ref(), &u0);
+        let previous = self
+            .previous
+            .filter(|p| h <= MAX_STEP_RATIO * p.step && continues(&p.end_inputs, &u0));
+        let (next, drive_end) = match previous {
+            Some(p) => {
+                let w = h / p.step;
+                let next = s
+                    .axpy(h * (1.0 + 0.5 * w), &f0)
+                    .axpy(-h * (0.5 * w), &p.derivative);
+                (next, None)
+            }
+            None => {
+                let ue = inputs_at(te);
+                let de = self.delayed_drive(te, &ue);
+                let y = s.axpy(h, &f0);
+                let k = kinetics(&self.params, &self.paths, &y);
+                let f1 = self.derivative(&y, &k, de.as_ref(), &ue);
+                let next = s.axpy(0.5 * h, &f0).axpy(0.5 * h, &f1);
+                let drive_end = de.map(|drive| DriveAt {
+                    time: te,
+                    lambda: ue.lambda,
+                    drive,
+                });
+                (next, drive_end)
+            }
         };
-        let k2 = stage(0.5 * h, &k1, dm.as_ref(), &um);
-        let k3 = stage(0.5 * h, &k2, dm.as_ref(), &um);
-        let k4 = stage(h, &k3, de.as_ref(), &ue);
-        let mut next = *s;
-        next = next.axpy(h / 6.0, &k1);
-        next = next.axpy(h / 3.0, &k2);
-        next = next.axpy(h / 3.0, &k3);
-        next = next.axpy(h / 6.0, &k4);
         if !next.is_finite() {
             return Err("the state became non-finite".into());
         }
@@ -513,10 +569,10 @@ impl Simulator {
                 "joint speed {speed:.3e} rad/s exceeds {DIVERGENCE_SPEED:e} rad/s"
             ));
         }
-        let drive_end = de.map(|drive| DriveAt {
-            time: te,
-            lambda: ue.lambda,
-            drive,
+        self.previous = Some(Previous {
+            step: h,
+            derivative: f0,
+            end_inputs: inputs_at(te),
         });
         Ok((next, drive_end))
     }
@@ -787,7 +843,8 @@ impl std::error::Error for DecodeError {}
 
 const MAGIC: &[u8; 8] = b"LARMSTAT";
 /// 2: the parameters are no longer part of the simulator's bytes.
-const FORMAT_VERSION: u32 = 2;
+/// 3: the previous internal step (AB2's derivative) follows the delay line.
+const FORMAT_VERSION: u32 = 3;
 
 struct Reader<'a> {
     bytes: &'a [u8],
@@ -856,6 +913,17 @@ impl Simulator {
             put(out, &h.length);
             put(out, &h.velocity);
         }
+        out.extend_from_slice(&u32::from(self.previous.is_some()).to_le_bytes());
+        if let Some(p) = &self.previous {
+            put(out, &[p.step]);
+            let d = &p.derivative;
+            put(out, &d.q);
+            put(out, &d.qd);
+            put(out, &d.force);
+            put(out, &d.force_rate);
+            put(out, &p.end_inputs.lambda);
+            put(out, &p.end_inputs.hand_force);
+        }
     }
 
     /// Reads a simulator written by [`Simulator::serialize`], running with
@@ -906,6 +974,34 @@ impl Simulator {
                 velocity: r.array()?,
             });
         }
+        let previous = match r.u32()? {
+            0 => None,
+            1 => Some(Previous {
+                step: r.f64()?,
+                derivative: State {
+                    q: r.array()?,
+                    qd: r.array()?,
+                    force: r.array()?,
+                    force_rate: r.array()?,
+                },
+                end_inputs: Inputs {
+                    lambda: r.array()?,
+                    hand_force: r.array()?,
+                },
+            }),
+            flag => {
+                return Err(DecodeError::Invalid(format!(
+                    "previous-step flag {flag} (0 or 1)"
+                )))
+            }
+        };
+        if previous
+            .is_some_and(|p| !(p.step > 0.0 && p.step.is_finite() && p.derivative.is_finite()))
+        {
+            return Err(DecodeError::Invalid(
+                "non-finite or non-positive previous step".into(),
+            ));
+        }
         if !time.is_finite() || !state.is_finite() {
             return Err(DecodeError::Invalid("non-finite time or state".into()));
         }
@@ -922,6 +1018,7 @@ impl Simulator {
             rates,
             state,
             history,
+            previous,
             equilibrium_lambda,
             equilibrium_error,
             drive: Derived::default(),
