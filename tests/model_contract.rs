@@ -213,7 +213,12 @@ fn history_times(sim: &Simulator) -> Vec<f64> {
 
 #[test]
 fn advance_sub_steps_evenly_no_longer_than_the_integration_step() {
-    let p = Parameters::default();
+    // The contract is the sub-stepping rule, whatever the default step: at
+    // 2 ms the cases below are easy to count.
+    let p = Parameters {
+        integration_step: 0.002,
+        ..Parameters::default()
+    };
     let mut sim = Simulator::new(&p, &default_inputs(&p), 0.0).unwrap();
     assert_eq!(history_times(&sim), [0.0]);
     // 10 ms at 2 ms: five sub-steps; 4 ms: two (not three); 5 ms: three of 5/3 ms.

@@ -131,8 +131,9 @@ fn default_lambdas_hold_the_initial_posture() {
     assert!(worst < 1e-4, "hand drifted {worst} m over 10 s");
 }
 
-#[test]
-fn free_arm_without_muscles_conserves_energy() {
+/// Largest relative error of the kinetic energy over 10 s of the free arm
+/// without muscles or joint viscosity, at internal step `dt`.
+fn energy_error(dt: f64) -> f64 {
     let mut p = Parameters::default();
     for m in &mut p.muscles {
         m.rho = 0.0;
@@ -140,6 +141,7 @@ fn free_arm_without_muscles_conserves_energy() {
     }
     p.joint_viscosity = [0.0, 0.0];
     p.initial_velocities = [1.5, -2.0];
+    p.integration_step = dt;
     // No muscle can hold a posture now; any λ will do.
     let mut sim = Simulator::new(&p, &default_inputs(&Parameters::default()), 0.0).unwrap();
     let e0 = sim.kinetic_energy();
@@ -151,15 +153,48 @@ fn free_arm_without_muscles_conserves_energy() {
     }
     // The arm really moved through many postures.
     assert!(sim.state().q[0].abs() > 1.0);
-    assert!(worst < 1e-9, "relative energy error {worst}");
+    worst
 }
 
 #[test]
-fn force_filter_step_response_is_critically_damped_with_25_ms() {
+fn free_arm_without_muscles_conserves_energy() {
+    // Nothing feeds or dissipates energy, so the exact solution conserves it
+    // and the integration's energy error must vanish at the integrator's
+    // order: second (AB2), 4× less per halved step. A non-conservative term
+    // in the dynamics (a wrong mass-matrix or Coriolis entry) leaves an error
+    // that does not fall with the step.
+    let errors = [1e-3, 0.5e-3, 0.25e-3].map(energy_error);
+    println!(
+        "relative energy error at 1, 0.5, 0.25 ms: {:.3e}, {:.3e}, {:.3e}",
+        errors[0], errors[1], errors[2]
+    );
+    for w in errors.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(
+            (3.5..=4.5).contains(&ratio),
+            "energy error ratio {ratio} for a halved step (errors {errors:?}): not second order"
+        );
+    }
+    // At the default step: the 0.25 ms run's error scaled back by 16
+    // (second order) with 25 % to spare.
+    let bound = 1.25 * 16.0 * errors[2];
+    assert!(
+        errors[0] < bound && errors[0] < 1e-5,
+        "relative energy error {} at 1 ms (bound {bound:e})",
+        errors[0]
+    );
+}
+
+/// The developed force's response to a λ step, as a fraction of the step,
+/// against M̃ (1 − (1 + t/τ) e^(−t/τ)) at every 1 ms for 400 ms, at internal
+/// step `dt`: the largest difference, the fraction at t = τ and the 98 %
+/// settling time.
+fn filter_step_response(dt: f64) -> (f64, f64, f64) {
     // Isometric: lengths are constant, so a λ step changes the target force at
     // once and the developed force follows M̃ (1 − (1 + t/τ) e^(−t/τ)).
     let mut p = Parameters::default();
     p.isometric.enabled = true;
+    p.integration_step = dt;
     let q = arm::inverse_kinematics(&p, p.isometric.hand).unwrap();
     let lambda = statics::equilibrium_lambda(&p, q).unwrap();
     let mut inputs = Inputs {
@@ -177,14 +212,13 @@ fn force_filter_step_response_is_critically_damped_with_25_ms() {
             * (sim.outputs().muscle_length[i] - p.muscles[i].rest_length).max(0.0)
             / lambda_arm::model::muscle::force_velocity(&p.law, 0.0);
     let tau = p.law.force_time_constant;
-    let mut at_tau = 0.0;
-    let mut settle = None;
+    let (mut worst, mut at_tau, mut settle) = (0.0f64, 0.0, None);
     for k in 1..=400 {
         sim.advance(0.001).unwrap();
         let t = k as f64 * 0.001;
         let frac = (sim.state().force[i] - m0) / (target - m0);
         let exact = 1.0 - (1.0 + t / tau) * (-t / tau).exp();
-        assert!((frac - exact).abs() < 1e-6, "t = {t}: {frac} vs {exact}");
+        worst = worst.max((frac - exact).abs());
         if k == 25 {
             at_tau = frac;
         }
@@ -192,8 +226,35 @@ fn force_filter_step_response_is_critically_damped_with_25_ms() {
             settle = Some(t);
         }
     }
-    assert!((at_tau - (1.0 - 2.0 / std::f64::consts::E)).abs() < 1e-6);
-    let settle = settle.unwrap();
+    (worst, at_tau, settle.unwrap())
+}
+
+#[test]
+fn force_filter_step_response_is_critically_damped_with_25_ms() {
+    let p = Parameters::default();
+    let (tau, h) = (p.law.force_time_constant, p.integration_step);
+    // AB2's local error is (5/12) h³ y''' per step. Summed over the response
+    // y = 1 − (1 + t/τ) e^(−t/τ), whose y''' = (t/τ − 2) e^(−t/τ) / τ³ has
+    // ∫|y'''| dt = (1 + 2/e²) / τ², the global error stays below
+    // (5/12) (1 + 2/e²) (h/τ)² of the step: 8.5e-4 at h = 1 ms.
+    let bound = 5.0 / 12.0 * (1.0 + 2.0 * (-2.0f64).exp()) * (h / tau).powi(2);
+    let (worst, at_tau, settle) = filter_step_response(h);
+    let (finer, _, _) = filter_step_response(h / 2.0);
+    println!(
+        "largest difference from the analytic response: {worst:.3e} at {h} s, \
+         {finer:.3e} at half of it (bound {bound:.2e})"
+    );
+    assert!(
+        worst < bound,
+        "{worst} off the analytic response (bound {bound})"
+    );
+    // Second order: a wrong time constant or damping would not converge.
+    let ratio = worst / finer;
+    assert!(
+        (3.5..=4.5).contains(&ratio),
+        "error ratio {ratio} for a halved step: not second order"
+    );
+    assert!((at_tau - (1.0 - 2.0 / std::f64::consts::E)).abs() < bound);
     assert!(
         (0.13..=0.16).contains(&settle),
         "98% settling at {settle} s"
@@ -301,6 +362,12 @@ fn isometric_force_and_its_derivatives_are_consistent() {
         lambda: statics::equilibrium_lambda(&p, q).unwrap(),
         hand_force: [0.0; 2],
     };
+    // The outputs are compared with numeric derivatives of the simulated
+    // force, which differ from the exact ones by the integration's error
+    // too: second order, (5/12) h² M⃛ against Ṁ, largest just after the step
+    // where Ṁ is small (3e-4 of it at a 0.1 ms internal step, 16× less at
+    // 25 µs, below the tolerances).
+    p.integration_step = 2.5e-5;
     let mut sim = Simulator::new(&p, &inputs, 0.0).unwrap();
     let f0 = sim.outputs().hand_force;
     assert!(
@@ -383,7 +450,13 @@ fn any_communication_step_works_and_converges() {
 
 #[test]
 fn input_rates_ramp_over_one_step_then_hold() {
-    let p = Parameters::default();
+    // A 0.1 ms internal step keeps the integration's own error (second
+    // order: about 7e-8 m at the default 1 ms, 100× less here) below the
+    // bound, so that the comparison tests the ramp, not the integrator.
+    let p = Parameters {
+        integration_step: 1e-4,
+        ..Parameters::default()
+    };
     let inputs = default_inputs(&p);
     let mut ramped = Simulator::new(&p, &inputs, 0.0).unwrap();
     let mut rates = lambda_arm::model::InputRates::default();

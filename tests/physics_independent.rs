@@ -13,7 +13,7 @@ use lambda_arm::model::params::muscle::{
 };
 use lambda_arm::model::params::JointPath;
 use lambda_arm::model::statics;
-use lambda_arm::model::{Inputs, Parameters, Simulator, MUSCLE_COUNT};
+use lambda_arm::model::{Inputs, Outputs, Parameters, Simulator, MUSCLE_COUNT};
 
 const DEG: f64 = PI / 180.0;
 
@@ -767,7 +767,10 @@ fn elbow_muscle_pair_small_step_follows_the_linearised_second_order_response() {
 
 /// After a λ step at t0 the activation is at once l − λ_new (λ is not
 /// delayed), stays there while the delayed feedback still reports the held
-/// posture, i.e. for exactly d, and then moves.
+/// posture, and from then on reads the muscle's length and velocity of
+/// exactly d before: the first change of a muscle's length or velocity at
+/// t0 + k h shows in its activation at t0 + k h + d, not a step earlier or
+/// later.
 fn check_delay(p: &Parameters, d: f64) {
     let h = 1e-3;
     let mut inputs = Inputs {
@@ -788,31 +791,42 @@ fn check_delay(p: &Parameters, d: f64) {
         .map(|i| (REST[i] - inputs.lambda[i]).max(0.0))
         .collect();
     let d_steps = (d / h).round() as usize;
-    let mut activations = vec![sim.outputs().muscle_activation];
-    for _ in 0..d_steps + 1 {
+    let mut outputs = vec![sim.outputs()];
+    for _ in 0..d_steps + 5 {
         sim.advance(h).unwrap();
-        activations.push(sim.outputs().muscle_activation);
+        outputs.push(sim.outputs());
     }
     assert!(
         sim.state().q[1] - p.initial_angles[1] > 1e-7,
         "the elbow flexes after the step"
     );
-    for (k, a) in activations.iter().enumerate().take(d_steps + 1) {
-        for i in 0..MUSCLE_COUNT {
-            assert!(
-                close(a[i], expected[i], 1e-14),
-                "d = {d} s: muscle {i} {k} ms after the step: activation {} m, l − λ = {} m",
-                a[i],
+    for i in [BICEPS_LONG, TRICEPS_LATERAL] {
+        // The first step at which the muscle has moved beyond rounding (a
+        // few steps: the λ step changes the force filter's acceleration, and
+        // the posture follows through the filter and the limb).
+        let drive = |o: &Outputs| o.muscle_length[i] + MU * o.muscle_velocity[i];
+        let moved = outputs
+            .iter()
+            .position(|o| (drive(o) - drive(&outputs[0])).abs() > 1e-12)
+            .unwrap_or_else(|| panic!("d = {d} s: muscle {i} never moved"));
+        assert!(moved <= 4, "muscle {i} first moved {moved} steps after");
+        for (k, o) in outputs.iter().enumerate() {
+            let a = o.muscle_activation[i];
+            let want = if k < d_steps {
                 expected[i]
+            } else {
+                let then = &outputs[k - d_steps];
+                (then.muscle_length[i] - inputs.lambda[i] + MU * then.muscle_velocity[i]).max(0.0)
+            };
+            assert!(
+                close(a, want, 1e-14),
+                "d = {d} s: muscle {i} {k} ms after the step: activation {a} m, expected {want} m"
             );
         }
-    }
-    let after = activations[d_steps + 1];
-    for i in [BICEPS_LONG, TRICEPS_LATERAL] {
+        let after = outputs[moved + d_steps].muscle_activation[i];
         assert!(
-            (after[i] - expected[i]).abs() > 1e-10,
-            "d = {d} s: muscle {i} still at {} m one step after d",
-            after[i]
+            (after - expected[i]).abs() > 1e-12,
+            "d = {d} s: muscle {i} still at {after} m, d after it moved"
         );
     }
 }
@@ -1017,10 +1031,10 @@ fn activation_reads_length_and_velocity_exactly_d_ago_between_samples() {
 }
 
 /// The hand 0.408 s after a λ step (communication steps of 12 ms, so that
-/// 4, 2 and 0.5 ms divide them), with integration step `h` and reflex
+/// 2, 1 and 0.25 ms divide them), with integration step `h` and reflex
 /// delay `d`. The start posture lies off the reference posture and the step
 /// is small, so no muscle crosses its slack length or goes inactive: the
-/// right-hand side is smooth and RK4 must show its order.
+/// right-hand side is smooth and the integrator must show its order.
 fn smooth_run(h: f64, d: f64) -> [f64; 2] {
     let mut p = Parameters {
         initial_angles: [40.0 * DEG, 97.0 * DEG],
@@ -1054,26 +1068,31 @@ fn smooth_run(h: f64, d: f64) -> [f64; 2] {
 }
 
 #[test]
-fn the_integration_converges_at_fourth_order_with_and_without_delay() {
-    // RK4's error falls 16× per halving; with the delay line's cubic Hermite
-    // interpolation, so does the delayed feedback's. Feedback taken from the
-    // wrong time in a stage would leave first or second order.
-    for d in [0.0, 0.030] {
-        let reference = smooth_run(0.5e-3, d);
+fn the_integration_converges_at_second_order_with_and_without_delay() {
+    // AB2's error falls 4× per halving. Against a reference at 0.25 ms, which
+    // has an error of its own, pure second order gives a ratio of
+    // (2² − 0.25²) / (1² − 0.25²) = 4.2 between the errors at 2 and 1 ms
+    // (first order 2.1, fourth 16). Feedback taken from the wrong time (the
+    // delay line read off by a step) would leave first order. At d = 30.5 ms
+    // the delayed times fall between the delay line's samples, so its cubic
+    // Hermite interpolation is used (at 30 ms they are samples).
+    let expected = (4.0 - 0.0625) / (1.0 - 0.0625);
+    for d in [0.0, 0.030, 0.0305] {
+        let reference = smooth_run(0.25e-3, d);
         let error = |h: f64| {
             let x = smooth_run(h, d);
             (x[0] - reference[0]).hypot(x[1] - reference[1])
         };
-        let (e4, e2) = (error(4e-3), error(2e-3));
+        let (e2, e1) = (error(2e-3), error(1e-3));
         println!(
-            "d = {d}: hand error {e4:.3e} m at 4 ms, {e2:.3e} m at 2 ms: ratio {:.1}",
-            e4 / e2
+            "d = {d}: hand error {e2:.3e} m at 2 ms, {e1:.3e} m at 1 ms: ratio {:.2} (second order: {expected:.2})",
+            e2 / e1
         );
-        assert!(e2 > 1e-12, "d = {d}: no error to measure ({e2:e})");
+        assert!(e1 > 1e-12, "d = {d}: no error to measure ({e1:e})");
         assert!(
-            e4 / e2 > 10.0,
-            "d = {d}: error ratio {} for a halved step: not fourth order",
-            e4 / e2
+            (e2 / e1 - expected).abs() < 0.1 * expected,
+            "d = {d}: error ratio {} for a halved step: not second order ({expected})",
+            e2 / e1
         );
     }
 }

@@ -45,14 +45,14 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn a_sweep_writes_the_same_files_for_any_number_of_workers_and_keeps_failures() {
-    // A reflex delay below the 2 ms integration step is refused by the
-    // model: that set's runs must be rows with the error, not a crash.
+    // A reflex delay below the 1 ms integration step (0.5 ms) is refused
+    // by the model: that set's runs must be rows with the error, not a crash.
     let args = [
         "sweep",
         "--vary",
         "muscle.mu=0,0.05",
         "--vary",
-        "muscle.reflex_delay=0.001,0.04",
+        "muscle.reflex_delay=0.0005,0.04",
         "--design",
         "one-at-a-time",
         "--only",
@@ -94,7 +94,7 @@ fn a_sweep_writes_the_same_files_for_any_number_of_workers_and_keeps_failures() 
         lines[1]
     );
     let refused = lines[3];
-    assert!(refused.starts_with("2,,0.001,circle_0.6hz"), "{refused}");
+    assert!(refused.starts_with("2,,0.0005,circle_0.6hz"), "{refused}");
     assert!(
         refused.contains("must be zero or at least integration.step"),
         "{refused}"

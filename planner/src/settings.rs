@@ -98,10 +98,10 @@ mod tests {
         );
         let e = parameters_from_settings(&set(&["initial.elbow.angle=1"]), None, &PLAN_RESERVED);
         assert!(e.unwrap_err().contains("cannot be set here"));
-        let e = parameters_from_settings(&set(&["muscle.reflex_delay=0.001"]), None, &[]);
+        let e = parameters_from_settings(&set(&["muscle.reflex_delay=0.0005"]), None, &[]);
         assert_eq!(
             e.unwrap_err(),
-            "--set muscle.reflex_delay=0.001: muscle.reflex_delay = 0.001: \
+            "--set muscle.reflex_delay=0.0005: muscle.reflex_delay = 0.0005: \
              must be zero or at least integration.step"
         );
         let e = parameters_from_settings(&set(&["muscle.mu"]), None, &[]).unwrap_err();

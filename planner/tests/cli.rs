@@ -170,7 +170,7 @@ fn bad_settings_are_refused_with_the_fmu_words() {
             &["already set by --cocontraction 0.01"],
         ),
         (
-            &["--set", "muscle.reflex_delay=0.001"],
+            &["--set", "muscle.reflex_delay=0.0005"],
             &["must be zero or at least integration.step"],
         ),
     ];
