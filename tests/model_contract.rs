@@ -324,3 +324,20 @@ fn input_ramps_run_from_the_current_time() {
     }
     assert_eq!(sim.input_rates(), &InputRates::default());
 }
+
+#[test]
+fn a_step_too_short_to_move_the_time_changes_nothing() {
+    // Found by tests/hardening_proptest.rs: fmi2DoStep by 5e-324 s after a
+    // 1 ms step. The time cannot move, so neither may the state, the delay
+    // line or AB2's previous step, and the simulator still round-trips.
+    let p = Parameters::default();
+    let mut sim = Simulator::new(&p, &default_inputs(&p), 0.0).unwrap();
+    sim.advance(0.001).unwrap();
+    let before = sim.clone();
+    sim.advance(5e-324).unwrap();
+    assert_eq!(sim, before);
+    let mut bytes = Vec::new();
+    sim.serialize(&mut bytes);
+    let (restored, _) = Simulator::deserialize(&p, &bytes).unwrap();
+    assert_eq!(restored, sim);
+}

@@ -491,6 +491,12 @@ impl Simulator {
                 t0 + (k + 1) as f64 * sub
             };
             let step = tb - ta;
+            if step <= 0.0 {
+                // Too short to move the time (h of a few ulp): nothing
+                // happens, and no zero-length step enters AB2's history or
+                // the delay line.
+                continue;
+            }
             match self.step(ta, step, &inputs_at) {
                 Ok((next, drive_end)) => {
                     self.state = next;
