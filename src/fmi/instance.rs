@@ -710,18 +710,49 @@ impl<M: Model> Instance<M> {
                 _ => unreachable!("settable() admits parameters and inputs only"),
             }
         }
+        self.values_set(inputs_changed);
+    }
+
+    /// After a Set: the on-demand simulator is stale before initialization
+    /// ends; afterwards the running one holds changed inputs from now on.
+    fn values_set(&mut self, inputs_changed: bool) {
         let m = &mut self.model;
         if State::INSTANTIATED
             .or(State::INITIALIZATION_MODE)
             .contains(m.state)
         {
-            // The on-demand simulator is stale now.
             m.sim = None;
         } else if inputs_changed {
             if let Some(sim) = &mut m.sim {
                 M::set_sim_inputs(sim, &m.inputs);
             }
         }
+    }
+
+    /// The common Set of a controller's loop, in one pass: inputs only,
+    /// outside an intermediate update, every value finite and in range. Each
+    /// is written into a copy of the inputs, which replaces them only if all
+    /// pass, so nothing changes on a bad value. `None` for anything else: the
+    /// general path then checks (and names) it the same way.
+    #[inline]
+    fn set_inputs_at_once(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Option<Status> {
+        let state = self.model.state;
+        if state == State::INTERMEDIATE_UPDATE_MODE || !self.rules.allows(Op::Set, state) {
+            return None;
+        }
+        let table = M::table();
+        let mut inputs = self.model.inputs;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            match lookup(table, vr) {
+                Some(v) if v.var_type == t && v.causality == Causality::Input && v.in_range(x) => {
+                    M::set_input(&mut inputs, v.field, x);
+                }
+                _ => return None,
+            }
+        }
+        self.model.inputs = inputs;
+        self.values_set(!vrs.is_empty());
+        Some(Status::Ok)
     }
 
     /// Checks every (variable, value) before any is applied (the variables
@@ -750,6 +781,9 @@ impl<M: Model> Instance<M> {
     }
 
     fn set_values(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Status {
+        if let Some(status) = self.set_inputs_at_once(t, vrs, values) {
+            return status;
+        }
         match self.check_set(t, vrs, values) {
             Ok(()) => {
                 self.apply(t, vrs, values);
@@ -836,8 +870,19 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.require(Op::Get) {
             return s;
         }
-        if let Err(s) = self.prepare_get(VarType::Real, vrs) {
-            return s;
+        // With a simulator running and outside an intermediate update every
+        // Real variable may be read: one look at the value references is the
+        // whole check.
+        let table = M::table();
+        let ready = self.model.sim.is_some()
+            && self.model.state != State::INTERMEDIATE_UPDATE_MODE
+            && vrs
+                .iter()
+                .all(|&vr| lookup(table, vr).is_some_and(|v| v.var_type == VarType::Real));
+        if !ready {
+            if let Err(s) = self.prepare_get(VarType::Real, vrs) {
+                return s;
+            }
         }
         let m = &self.model;
         let sim = m.sim.as_ref();
@@ -874,6 +919,29 @@ impl<M: Model> Instance<M> {
     pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
         if let Err(s) = self.require(Op::SetInputDerivatives) {
             return s;
+        }
+        // The common case in one pass, into a copy of the rates that replaces
+        // them only if every value passes (else the checks below name it).
+        let table = M::table();
+        let mut rates = self.model.rates;
+        let all_good = vrs
+            .iter()
+            .zip(orders)
+            .zip(values)
+            .all(|((&vr, &order), &x)| match lookup(table, vr) {
+                Some(v)
+                    if v.var_type == VarType::Real
+                        && v.causality == Causality::Input
+                        && order == 1
+                        && x.is_finite() =>
+                {
+                    M::set_input(&mut rates, v.field, x)
+                }
+                _ => false,
+            });
+        if all_good {
+            self.model.rates = rates;
+            return Status::Ok;
         }
         // Every value is checked before any is applied.
         for ((&vr, &order), &x) in vrs.iter().zip(orders).zip(values) {
