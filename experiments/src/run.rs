@@ -126,9 +126,12 @@ impl Record {
 
     /// Writes the CSV: a header of column names (FMU variable names, plus the
     /// `equilibrium.*` columns that come from the plan) and one row per sample.
+    /// Each value is written as the shortest decimal that reads back to the
+    /// same f64 (ryu: the same guarantee as Rust's `{:?}`, several times
+    /// faster; the CSVs were a quarter of `reproduce`'s time).
     pub fn write_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
-        use std::fmt::Write as _;
         writeln!(w, "{}", self.names.join(","))?;
+        let mut buf = ryu::Buffer::new();
         let mut line = String::new();
         for r in 0..self.len() {
             line.clear();
@@ -136,9 +139,10 @@ impl Record {
                 if c > 0 {
                     line.push(',');
                 }
-                let _ = write!(line, "{:?}", col[r]);
+                line.push_str(buf.format(col[r]));
             }
-            writeln!(w, "{line}")?;
+            line.push('\n');
+            w.write_all(line.as_bytes())?;
         }
         Ok(())
     }
@@ -308,5 +312,46 @@ impl Plant for RustPlant {
 
     fn describe(&self) -> String {
         "Rust model (lambda_arm::model::Simulator, no FMI)".into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Record;
+
+    #[test]
+    fn csv_values_read_back_bit_for_bit() {
+        let values = vec![
+            0.1,
+            -0.0,
+            1e-7,
+            1.0 / 3.0,
+            std::f64::consts::PI * 1e300,
+            5e-324,
+            123_456_789.0,
+            -2.5e-5,
+            1e16,
+            0.30000000000000004,
+        ];
+        let record = Record {
+            names: vec!["a".into(), "b".into()],
+            columns: vec![values.clone(), values.iter().map(|v| -v * 7.0).collect()],
+        };
+        let mut out = Vec::new();
+        record.write_csv(&mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("a,b"));
+        for (r, line) in lines.enumerate() {
+            let read: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            for c in 0..2 {
+                assert_eq!(
+                    read[c].to_bits(),
+                    record.columns[c][r].to_bits(),
+                    "row {r} column {c}: {line}"
+                );
+            }
+        }
+        assert_eq!(text.lines().count(), values.len() + 1);
     }
 }
