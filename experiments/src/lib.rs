@@ -90,6 +90,9 @@ pub fn lambda_equilibrium(
     let mut p = run::parameters(cond, plan, rp);
     p.isometric.enabled = false;
     let (mut q, mut q_prev) = (plan.initial_posture(), plan.initial_posture());
+    // One Jacobian serves many samples a millisecond apart (the residual
+    // bound is the same): the path's cost was a quarter of reproduce's.
+    let mut solver = lambda_arm::model::statics::EquilibriumSolver::new(&p, true);
     let (mut xs, mut ys) = (
         Vec::with_capacity(times.len()),
         Vec::with_capacity(times.len()),
@@ -98,13 +101,9 @@ pub fn lambda_equilibrium(
         // Newton from the linear extrapolation of the last two postures.
         let guess = [2.0 * q[0] - q_prev[0], 2.0 * q[1] - q_prev[1]];
         q_prev = q;
-        q = lambda_arm::model::statics::equilibrium_posture(
-            &p,
-            &plan.lambda_at(t),
-            [0.0; 2],
-            guess,
-        )
-        .map_err(|e| format!("{}: equilibrium of λ at t = {t} s: {e}", cond.name))?;
+        q = solver
+            .solve(&plan.lambda_at(t), [0.0; 2], guess)
+            .map_err(|e| format!("{}: equilibrium of λ at t = {t} s: {e}", cond.name))?;
         let h = lambda_arm::model::arm::hand_position(&p, q);
         xs.push(h[0]);
         ys.push(h[1]);

@@ -11,7 +11,7 @@
 //! polyhedron with explicit active sets, so muscles may fall silent or wake
 //! up at any via point (docs/planner.md, "The static solver").
 
-use super::arm::{self, muscle_kinematics, solve2};
+use super::arm::{self, muscle_kinematics, solve2, MuscleKinematics, MusclePaths};
 use super::muscle::{activation, force_velocity, passive_force, steady_force};
 use super::params::{Parameters, JOINT_NAMES, MUSCLE_COUNT};
 
@@ -134,7 +134,15 @@ pub fn forces_at_rest(
     q: [f64; 2],
     lambda: &[f64; MUSCLE_COUNT],
 ) -> [f64; MUSCLE_COUNT] {
-    let k = muscle_kinematics(p, q, [0.0, 0.0]);
+    forces_from(p, &muscle_kinematics(p, q, [0.0, 0.0]), lambda)
+}
+
+/// [`forces_at_rest`] from the muscle kinematics at rest.
+fn forces_from(
+    p: &Parameters,
+    k: &MuscleKinematics,
+    lambda: &[f64; MUSCLE_COUNT],
+) -> [f64; MUSCLE_COUNT] {
     let mut f = [0.0; MUSCLE_COUNT];
     for i in 0..MUSCLE_COUNT {
         let m = &p.muscles[i];
@@ -147,8 +155,13 @@ pub fn forces_at_rest(
 
 /// Net muscle torque at rest.
 pub fn torque_at_rest(p: &Parameters, q: [f64; 2], lambda: &[f64; MUSCLE_COUNT]) -> [f64; 2] {
-    let k = muscle_kinematics(p, q, [0.0, 0.0]);
-    let f = forces_at_rest(p, q, lambda);
+    torque_from(p, &muscle_kinematics(p, q, [0.0, 0.0]), lambda)
+}
+
+/// [`torque_at_rest`] from the muscle kinematics at rest (worked out once
+/// for the forces and the moment arms).
+fn torque_from(p: &Parameters, k: &MuscleKinematics, lambda: &[f64; MUSCLE_COUNT]) -> [f64; 2] {
+    let f = forces_from(p, k, lambda);
     let mut t = [0.0; 2];
     for (arm, force) in k.moment_arm.iter().zip(f) {
         t[0] += arm[0] * force;
@@ -598,49 +611,96 @@ pub fn equilibrium_posture(
     hand_force: [f64; 2],
     guess: [f64; 2],
 ) -> Result<[f64; 2], StaticsError> {
-    let net = |q: [f64; 2]| {
-        let t = torque_at_rest(p, q, lambda);
-        let j = arm::jacobian(p, q);
-        [
-            t[0] + j[0][0] * hand_force[0] + j[1][0] * hand_force[1],
-            t[1] + j[0][1] * hand_force[0] + j[1][1] * hand_force[1],
-        ]
-    };
-    let mut q = guess;
-    let mut r = net(q);
-    for _ in 0..100 {
-        let norm = r[0].abs().max(r[1].abs());
-        if norm < TORQUE_TOLERANCE {
-            return Ok(q);
-        }
-        let h = 1e-7;
-        let mut jac = [[0.0; 2]; 2];
-        for c in 0..2 {
-            let mut qp = q;
-            let mut qm = q;
-            qp[c] += h;
-            qm[c] -= h;
-            let (tp, tm) = (net(qp), net(qm));
-            for row in 0..2 {
-                jac[row][c] = (tp[row] - tm[row]) / (2.0 * h);
-            }
-        }
-        let dq = solve2(jac, [-r[0], -r[1]]);
-        let mut step = 1.0;
-        loop {
-            let cand = [q[0] + step * dq[0], q[1] + step * dq[1]];
-            let rc = net(cand);
-            if rc[0].abs().max(rc[1].abs()) < norm || step < 1e-6 {
-                q = cand;
-                r = rc;
-                break;
-            }
-            step *= 0.5;
+    EquilibriumSolver::new(p, false).solve(lambda, hand_force, guess)
+}
+
+/// Static equilibria of one set of parameters, one after another: the
+/// muscle paths are worked out once, and with `keep_jacobian` the Newton
+/// iteration keeps the last Jacobian of the torque (a chord iteration),
+/// working out a new one only when an iteration does not reduce the
+/// residual tenfold. Along a slowly changing λ (an equilibrium path sampled
+/// every millisecond) the kept one serves for many postures; the residual
+/// bound is the same.
+pub struct EquilibriumSolver<'a> {
+    p: &'a Parameters,
+    paths: MusclePaths,
+    keep_jacobian: bool,
+    jacobian: Option<[[f64; 2]; 2]>,
+}
+
+impl<'a> EquilibriumSolver<'a> {
+    pub fn new(p: &'a Parameters, keep_jacobian: bool) -> EquilibriumSolver<'a> {
+        EquilibriumSolver {
+            p,
+            paths: MusclePaths::new(p),
+            keep_jacobian,
+            jacobian: None,
         }
     }
-    Err(StaticsError::NoConvergence {
-        residual: r[0].abs().max(r[1].abs()),
-    })
+
+    /// The posture at which λ and the hand force are in static equilibrium,
+    /// from `guess`.
+    pub fn solve(
+        &mut self,
+        lambda: &[f64; MUSCLE_COUNT],
+        hand_force: [f64; 2],
+        guess: [f64; 2],
+    ) -> Result<[f64; 2], StaticsError> {
+        let (p, paths) = (self.p, &self.paths);
+        let net = |q: [f64; 2]| {
+            let t = torque_from(p, &paths.kinematics(q, [0.0, 0.0]), lambda);
+            let j = arm::jacobian(p, q);
+            [
+                t[0] + j[0][0] * hand_force[0] + j[1][0] * hand_force[1],
+                t[1] + j[0][1] * hand_force[0] + j[1][1] * hand_force[1],
+            ]
+        };
+        let numeric_jacobian = |q: [f64; 2]| {
+            let h = 1e-7;
+            let mut jac = [[0.0; 2]; 2];
+            for c in 0..2 {
+                let mut qp = q;
+                let mut qm = q;
+                qp[c] += h;
+                qm[c] -= h;
+                let (tp, tm) = (net(qp), net(qm));
+                for row in 0..2 {
+                    jac[row][c] = (tp[row] - tm[row]) / (2.0 * h);
+                }
+            }
+            jac
+        };
+        let mut q = guess;
+        let mut r = net(q);
+        let mut slow = false;
+        for _ in 0..100 {
+            let norm = r[0].abs().max(r[1].abs());
+            if norm < TORQUE_TOLERANCE {
+                return Ok(q);
+            }
+            let jac = match self.jacobian {
+                Some(j) if self.keep_jacobian && !slow => j,
+                _ => numeric_jacobian(q),
+            };
+            self.jacobian = Some(jac);
+            let dq = solve2(jac, [-r[0], -r[1]]);
+            let mut step = 1.0;
+            loop {
+                let cand = [q[0] + step * dq[0], q[1] + step * dq[1]];
+                let rc = net(cand);
+                if rc[0].abs().max(rc[1].abs()) < norm || step < 1e-6 {
+                    q = cand;
+                    r = rc;
+                    break;
+                }
+                step *= 0.5;
+            }
+            slow = r[0].abs().max(r[1].abs()) > 0.1 * norm;
+        }
+        Err(StaticsError::NoConvergence {
+            residual: r[0].abs().max(r[1].abs()),
+        })
+    }
 }
 
 #[cfg(test)]
