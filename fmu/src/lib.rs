@@ -496,6 +496,9 @@ fn write_zip<M: Model>(version: FmiVersion, so_path: &Path, tmp: &Path) -> Resul
     let mut zip = zip::ZipWriter::new(io::BufWriter::new(file));
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
+        // The fastest level: the archive is packed on every `reproduce`,
+        // and the default level took a tenth of its time for a few % less.
+        .compression_level(Some(1))
         // A fixed modification time keeps the archive reproducible.
         .last_modified_time(zip::DateTime::default())
         .unix_permissions(0o644);

@@ -196,9 +196,15 @@ impl ArcTable {
         let c = self.circumference();
         let turns = (s / c).floor();
         let target = s - turns * c;
-        let (mut lo, mut hi) = (0.0, 2.0 * PI);
-        // Start from the circle's answer.
-        let mut theta = 2.0 * PI * target / c;
+        // Start inside the panel that holds the target, from the linear
+        // interpolation of its ends' arc lengths (s(θ) is increasing, so
+        // the panel brackets the answer): a step or two of Newton's method
+        // from there, instead of several from the circle's answer.
+        let width = 2.0 * PI / PANELS as f64;
+        let k = (self.cumulative.partition_point(|&a| a <= target).max(1) - 1).min(PANELS - 1);
+        let (a, b) = (self.cumulative[k], self.cumulative[k + 1]);
+        let (mut lo, mut hi) = (k as f64 * width, (k + 1) as f64 * width);
+        let mut theta = lo + width * ((target - a) / (b - a)).clamp(0.0, 1.0);
         for _ in 0..100 {
             let f = self.partial_arc(theta) - target;
             if f.abs() <= 1e-15 * c {
