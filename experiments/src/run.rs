@@ -344,9 +344,9 @@ mod tests {
         assert_eq!(lines.next(), Some("a,b"));
         for (r, line) in lines.enumerate() {
             let read: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-            for c in 0..2 {
+            for (c, x) in read.iter().enumerate() {
                 assert_eq!(
-                    read[c].to_bits(),
+                    x.to_bits(),
                     record.columns[c][r].to_bits(),
                     "row {r} column {c}: {line}"
                 );
