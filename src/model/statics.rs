@@ -587,20 +587,23 @@ pub fn equilibrium_lambda(
 
 /// Joint stiffness −∂τ/∂q at rest (N m/rad), by central differences.
 pub fn joint_stiffness(p: &Parameters, q: [f64; 2], lambda: &[f64; MUSCLE_COUNT]) -> [[f64; 2]; 2] {
-    let h = 1e-6;
-    let mut k = [[0.0; 2]; 2];
+    central_jacobian(|q| torque_at_rest(p, q, lambda), q, 1e-6).map(|row| row.map(|d| -d))
+}
+
+/// ∂f/∂q of a torque-like function by central differences with step `h`.
+fn central_jacobian(f: impl Fn([f64; 2]) -> [f64; 2], q: [f64; 2], h: f64) -> [[f64; 2]; 2] {
+    let mut jac = [[0.0; 2]; 2];
     for c in 0..2 {
         let mut qp = q;
         let mut qm = q;
         qp[c] += h;
         qm[c] -= h;
-        let tp = torque_at_rest(p, qp, lambda);
-        let tm = torque_at_rest(p, qm, lambda);
-        for r in 0..2 {
-            k[r][c] = -(tp[r] - tm[r]) / (2.0 * h);
+        let (tp, tm) = (f(qp), f(qm));
+        for row in 0..2 {
+            jac[row][c] = (tp[row] - tm[row]) / (2.0 * h);
         }
     }
-    k
+    jac
 }
 
 /// The posture at which λ (and a constant hand force) is in static
@@ -655,21 +658,6 @@ impl<'a> EquilibriumSolver<'a> {
                 t[1] + j[0][1] * hand_force[0] + j[1][1] * hand_force[1],
             ]
         };
-        let numeric_jacobian = |q: [f64; 2]| {
-            let h = 1e-7;
-            let mut jac = [[0.0; 2]; 2];
-            for c in 0..2 {
-                let mut qp = q;
-                let mut qm = q;
-                qp[c] += h;
-                qm[c] -= h;
-                let (tp, tm) = (net(qp), net(qm));
-                for row in 0..2 {
-                    jac[row][c] = (tp[row] - tm[row]) / (2.0 * h);
-                }
-            }
-            jac
-        };
         let mut q = guess;
         let mut r = net(q);
         let mut slow = false;
@@ -680,7 +668,7 @@ impl<'a> EquilibriumSolver<'a> {
             }
             let jac = match self.jacobian {
                 Some(j) if self.keep_jacobian && !slow => j,
-                _ => numeric_jacobian(q),
+                _ => central_jacobian(net, q, 1e-7),
             };
             self.jacobian = Some(jac);
             let dq = solve2(jac, [-r[0], -r[1]]);
