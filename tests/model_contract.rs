@@ -213,7 +213,12 @@ fn history_times(sim: &Simulator) -> Vec<f64> {
 
 #[test]
 fn advance_sub_steps_evenly_no_longer_than_the_integration_step() {
-    let p = Parameters::default();
+    // The contract is the sub-stepping rule, whatever the default step: at
+    // 2 ms the cases below are easy to count.
+    let p = Parameters {
+        integration_step: 0.002,
+        ..Parameters::default()
+    };
     let mut sim = Simulator::new(&p, &default_inputs(&p), 0.0).unwrap();
     assert_eq!(history_times(&sim), [0.0]);
     // 10 ms at 2 ms: five sub-steps; 4 ms: two (not three); 5 ms: three of 5/3 ms.
@@ -318,4 +323,21 @@ fn input_ramps_run_from_the_current_time() {
         );
     }
     assert_eq!(sim.input_rates(), &InputRates::default());
+}
+
+#[test]
+fn a_step_too_short_to_move_the_time_changes_nothing() {
+    // Found by tests/hardening_proptest.rs: fmi2DoStep by 5e-324 s after a
+    // 1 ms step. The time cannot move, so neither may the state, the delay
+    // line or AB2's previous step, and the simulator still round-trips.
+    let p = Parameters::default();
+    let mut sim = Simulator::new(&p, &default_inputs(&p), 0.0).unwrap();
+    sim.advance(0.001).unwrap();
+    let before = sim.clone();
+    sim.advance(5e-324).unwrap();
+    assert_eq!(sim, before);
+    let mut bytes = Vec::new();
+    sim.serialize(&mut bytes);
+    let (restored, _) = Simulator::deserialize(&p, &bytes).unwrap();
+    assert_eq!(restored, sim);
 }

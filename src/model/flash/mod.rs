@@ -49,12 +49,15 @@ pub struct Parameters {
     pub initial_angles: [f64; 2],
     /// Initial joint angular velocities (rad/s).
     pub initial_velocities: [f64; 2],
-    /// Fixed internal RK4 step (s) [chosen]: 2 ms, as LambdaArm's. The
-    /// default arm's undamped modes at the start posture have periods of
-    /// 1.07 s and 0.54 s, and a 10 s ellipse stays within 5e-12 m of a 10×
-    /// finer step (tests/flash_physics.rs, `the_default_step_is_converged`).
+    /// Fixed internal RK4 step (s) [chosen]: 2 ms, independent of
+    /// LambdaArm's (which integrates differently). The default arm's
+    /// undamped modes at the start posture have periods of 1.07 s and 0.54 s,
+    /// and a 10 s ellipse stays within 5e-12 m of a 10× finer step (tests/flash_physics.rs, `the_default_step_is_converged`).
     pub integration_step: f64,
 }
+
+/// See [`Parameters::integration_step`].
+pub const DEFAULT_INTEGRATION_STEP: f64 = 0.002;
 
 impl Default for Parameters {
     fn default() -> Self {
@@ -68,7 +71,7 @@ impl Default for Parameters {
             viscosity: DEFAULT_VISCOSITY,
             initial_angles: lambda.initial_angles,
             initial_velocities: [0.0, 0.0],
-            integration_step: lambda.integration_step,
+            integration_step: DEFAULT_INTEGRATION_STEP,
         }
     }
 }
