@@ -3,6 +3,7 @@
 //! The kinematics and dynamics take the segments through [`Limb`], so both
 //! plants (the λ model's [`Parameters`] and the Flash model's) share them.
 
+use super::kernels;
 use super::params::{JointPath, Muscle, Parameters, Segment, ELBOW, MUSCLE_COUNT, SHOULDER};
 
 /// The arm's two rigid links.
@@ -104,8 +105,8 @@ pub struct Trig {
 
 impl Trig {
     pub fn new(q: [f64; 2]) -> Trig {
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
+        let (s1, c1) = kernels::sin_cos(q[0]);
+        let (s2, c2) = kernels::sin_cos(q[1]);
         Trig {
             sin: [s1, s2],
             cos: [c1, c2],

@@ -2,6 +2,7 @@
 
 pub mod arm;
 pub mod flash;
+pub mod kernels;
 pub mod muscle;
 pub mod params;
 pub mod sim;

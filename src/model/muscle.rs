@@ -1,7 +1,8 @@
 //! The λ-model muscle law: activation, steady-state force, force–velocity,
 //! passive elasticity.
 
-use super::params::{Muscle, MuscleLaw};
+use super::kernels;
+use super::params::{Muscle, MuscleLaw, MUSCLE_COUNT};
 
 /// Activation A = [l(t−d) − λ + μ l̇(t−d)]⁺ (m).
 #[inline]
@@ -20,7 +21,14 @@ pub fn steady_force(law: &MuscleLaw, m: &Muscle, activation: f64) -> f64 {
 #[inline]
 pub fn force_velocity(law: &MuscleLaw, velocity: f64) -> f64 {
     let [f1, f2, f3, f4] = law.force_velocity;
-    f1 + f2 * (f3 + f4 * velocity).atan()
+    f1 + f2 * kernels::atan(f3 + f4 * velocity)
+}
+
+/// [`force_velocity`] of the six muscles at once (one vectorized atan).
+#[inline]
+pub fn force_velocities(law: &MuscleLaw, velocity: &[f64; MUSCLE_COUNT]) -> [f64; MUSCLE_COUNT] {
+    let [f1, f2, f3, f4] = law.force_velocity;
+    kernels::atan6(velocity.map(|v| f3 + f4 * v)).map(|a| f1 + f2 * a)
 }
 
 /// df/dl̇ (s/m): the intrinsic damping the force–velocity law gives per
@@ -42,5 +50,12 @@ pub fn passive_force(m: &Muscle, length: f64) -> f64 {
 /// never negative because a muscle cannot push.
 #[inline]
 pub fn total_force(law: &MuscleLaw, m: &Muscle, developed: f64, length: f64, velocity: f64) -> f64 {
-    (developed * force_velocity(law, velocity) + passive_force(m, length)).max(0.0)
+    total_force_with(m, developed, force_velocity(law, velocity), length)
+}
+
+/// [`total_force`] with the force–velocity factor `fv` already worked out
+/// (by [`force_velocities`], for the six muscles at once).
+#[inline]
+pub fn total_force_with(m: &Muscle, developed: f64, fv: f64, length: f64) -> f64 {
+    (developed * fv + passive_force(m, length)).max(0.0)
 }

@@ -25,7 +25,7 @@ use std::collections::VecDeque;
 use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
-use super::muscle::{activation, force_velocity, steady_force, total_force};
+use super::muscle::{activation, force_velocities, force_velocity, steady_force, total_force_with};
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
 
@@ -807,8 +807,9 @@ fn kinetics(p: &Parameters, paths: &MusclePaths, s: &State) -> Kinetics {
     let kin = paths.kinematics_with(&trig, s.q, s.qd);
     let mut muscle_force = [0.0; MUSCLE_COUNT];
     let mut torque = [0.0; 2];
+    let fv = force_velocities(&p.law, &kin.velocity);
     for (i, m) in p.muscles.iter().enumerate() {
-        muscle_force[i] = total_force(&p.law, m, s.force[i], kin.length[i], kin.velocity[i]);
+        muscle_force[i] = total_force_with(m, s.force[i], fv[i], kin.length[i]);
         torque[0] += kin.moment_arm[i][0] * muscle_force[i];
         torque[1] += kin.moment_arm[i][1] * muscle_force[i];
     }

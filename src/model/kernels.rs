@@ -1,0 +1,385 @@
+//! Two elementary functions of every evaluation, inlined: `atan` (the
+//! force–velocity law, six per evaluation, [`atan6`] does them at once)
+//! and `sin_cos` (the two joint angles).
+//!
+//! Each is the algorithm of musl's libm (FreeBSD's msun, as ported to Rust by
+//! the `libm` crate), written without its early returns so that it inlines,
+//! and (`atan6`) vectorizes over the six muscles: glibc's versions are calls
+//! that also save and restore the rounding mode (about 68 instructions per
+//! atan, 120 per sincos). expm1 stays std's: the same treatment of musl's
+//! expm1 measured no cheaper than glibc's (its reconstruction has four
+//! cases, and the compiler did not vectorize it).
+//!
+//! Accuracy (tests below, over the arguments the plant meets and well beyond:
+//! 0, ±subnormal, every power of two, random doubles of every exponent,
+//! ±inf, NaN):
+//! - `atan` and `atan6` return exactly what musl's atan does, bit for bit
+//!   (musl documents it as below 1 ulp), and are within 1 ulp of std's
+//!   (glibc's);
+//! - `sin_cos` uses musl's reduction by π/2 (in three parts, to 151 bits
+//!   where cancellation needs it) and its kernels, within 1 ulp of std's;
+//!   beyond |x| = 2^20 π/2 it calls std's.
+//!
+//! Rounding mode: round to nearest, as everywhere in Rust.
+
+// The coefficients and constants are musl's, digit for digit (each decimal
+// names one double exactly), so that they can be checked against its source;
+// some of them are, to the last bit, π/2, π/4 or 2/π.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
+/// atan(x), musl's algorithm without branches: |x| is reduced to |t| < 7/16
+/// by atan(|x|) = atan(c) + atan((|x| − c)/(1 + c|x|)) for c = 0.5, 1, 1.5
+/// (or π/2 − atan(1/|x|) from 2.4375), then an odd polynomial.
+#[inline(always)]
+pub fn atan(x: f64) -> f64 {
+    // atan(c) in two parts, for c = 0 (no reduction), 0.5, 1, 1.5, ∞.
+    const HI: [f64; 5] = [
+        0.0,
+        4.63647609000806093515e-01,
+        7.85398163397448278999e-01,
+        9.82793723247329054082e-01,
+        1.57079632679489655800e+00,
+    ];
+    const LO: [f64; 5] = [
+        0.0,
+        2.26987774529616870924e-17,
+        3.06161699786838301793e-17,
+        1.39033110312309984516e-17,
+        6.12323399573676603587e-17,
+    ];
+    const AT: [f64; 11] = [
+        3.33333333333329318027e-01,
+        -1.99999999998764832476e-01,
+        1.42857142725034663711e-01,
+        -1.11111104054623557880e-01,
+        9.09088713343650656196e-02,
+        -7.69187620504482999495e-02,
+        6.66107313738753120669e-02,
+        -5.83357013379057348645e-02,
+        4.97687799461593236017e-02,
+        -3.65315727442169155270e-02,
+        1.62858201153657823623e-02,
+    ];
+    let a = x.abs();
+    // musl's interval boundaries (7/16, 11/16, 19/16, 39/16).
+    let id = (a >= 0.4375) as usize
+        + (a >= 0.6875) as usize
+        + (a >= 1.1875) as usize
+        + (a >= 2.4375) as usize;
+    let c = 0.5 * (id as f64);
+    // (a − c)/(1 + c a) is exactly musl's (2a − 1)/(2 + a) for c = 0.5 and
+    // a itself for c = 0 (a power of two scales without rounding).
+    let t = if id == 4 {
+        -1.0 / a
+    } else {
+        (a - c) / (1.0 + c * a)
+    };
+    let z = t * t;
+    let w = z * z;
+    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    // For id = 0 this is −((t s − 0) − t) = t − t s, musl's small case.
+    let r = HI[id] - ((t * (s1 + s2) - LO[id]) - t);
+    r.copysign(x)
+}
+
+/// [`atan`] of six values at once, in a form the compiler vectorizes: the
+/// reduction's table lookups become selects (the same values, so the same
+/// results bit for bit).
+#[inline(always)]
+pub fn atan6(x: [f64; 6]) -> [f64; 6] {
+    const AT: [f64; 11] = [
+        3.33333333333329318027e-01,
+        -1.99999999998764832476e-01,
+        1.42857142725034663711e-01,
+        -1.11111104054623557880e-01,
+        9.09088713343650656196e-02,
+        -7.69187620504482999495e-02,
+        6.66107313738753120669e-02,
+        -5.83357013379057348645e-02,
+        4.97687799461593236017e-02,
+        -3.65315727442169155270e-02,
+        1.62858201153657823623e-02,
+    ];
+    let mut out = [0.0; 6];
+    for i in 0..6 {
+        let a = x[i].abs();
+        let (b1, b2, b3, b4) = (a >= 0.4375, a >= 0.6875, a >= 1.1875, a >= 2.4375);
+        let c = if b3 {
+            1.5
+        } else if b2 {
+            1.0
+        } else if b1 {
+            0.5
+        } else {
+            0.0
+        };
+        let hi = if b4 {
+            1.57079632679489655800e+00
+        } else if b3 {
+            9.82793723247329054082e-01
+        } else if b2 {
+            7.85398163397448278999e-01
+        } else if b1 {
+            4.63647609000806093515e-01
+        } else {
+            0.0
+        };
+        let lo = if b4 {
+            6.12323399573676603587e-17
+        } else if b3 {
+            1.39033110312309984516e-17
+        } else if b2 {
+            3.06161699786838301793e-17
+        } else if b1 {
+            2.26987774529616870924e-17
+        } else {
+            0.0
+        };
+        let num = if b4 { -1.0 } else { a - c };
+        let den = if b4 { a } else { 1.0 + c * a };
+        let t = num / den;
+        let z = t * t;
+        let w = z * z;
+        let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+        let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+        let r = hi - ((t * (s1 + s2) - lo) - t);
+        out[i] = r.copysign(x[i]);
+    }
+    out
+}
+
+/// (sin x, cos x): musl's reduction by π/2 and its kernels on [−π/4, π/4];
+/// std's beyond |x| = 2^20 π/2 (where musl switches to Payne–Hanek) and for
+/// inf and NaN.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    const TO_INT: f64 = 1.5 / f64::EPSILON;
+    const INV_PIO2: f64 = 6.36619772367581382433e-01;
+    const PIO2_1: f64 = 1.57079632673412561417e+00;
+    const PIO2_1T: f64 = 6.07710050650619224932e-11;
+    const PIO2_2: f64 = 6.07710050630396597660e-11;
+    const PIO2_2T: f64 = 2.02226624879595063154e-21;
+    const PIO2_3: f64 = 2.02226624871116645580e-21;
+    const PIO2_3T: f64 = 8.47842766036889956997e-32;
+    let ix = (x.to_bits() >> 32) as u32 & 0x7fff_ffff;
+    if ix >= 0x4139_21fb {
+        return x.sin_cos();
+    }
+    // x = n π/2 + (y0 + y1), |y0 + y1| ≤ π/4 (n = 0 and y0 = x below π/4).
+    let f_n = (x * INV_PIO2 + TO_INT) - TO_INT;
+    let n = f_n as i32;
+    let mut r = x - f_n * PIO2_1;
+    let mut w = f_n * PIO2_1T; // good to 85 bits
+    let mut y0 = r - w;
+    let ex = (ix >> 20) as i32;
+    let exponent = |y: f64| (y.to_bits() >> 52) as i32 & 0x7ff;
+    if ex - exponent(y0) > 16 {
+        // x is close to a multiple of π/2: 118 bits, then 151 if needed.
+        let t = r;
+        w = f_n * PIO2_2;
+        r = t - w;
+        w = f_n * PIO2_2T - ((t - r) - w);
+        y0 = r - w;
+        if ex - exponent(y0) > 49 {
+            let t = r;
+            w = f_n * PIO2_3;
+            r = t - w;
+            w = f_n * PIO2_3T - ((t - r) - w);
+            y0 = r - w;
+        }
+    }
+    let y1 = (r - y0) - w;
+    let s = k_sin(y0, y1);
+    let c = k_cos(y0, y1);
+    match n & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// sin(x + y) on [−π/4, π/4], y the tail of the reduced argument (musl's
+/// __sin with iy = 1).
+#[inline(always)]
+fn k_sin(x: f64, y: f64) -> f64 {
+    const S1: f64 = -1.66666666666666324348e-01;
+    const S2: f64 = 8.33333333332248946124e-03;
+    const S3: f64 = -1.98412698298579493134e-04;
+    const S4: f64 = 2.75573137070700676789e-06;
+    const S5: f64 = -2.50507602534068634195e-08;
+    const S6: f64 = 1.58969099521155010221e-10;
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// cos(x + y) on [−π/4, π/4] (musl's __cos).
+#[inline(always)]
+fn k_cos(x: f64, y: f64) -> f64 {
+    const C1: f64 = 4.16666666666666019037e-02;
+    const C2: f64 = -1.38888888888741095749e-03;
+    const C3: f64 = 2.48015872894767294178e-05;
+    const C4: f64 = -2.75573143513906633035e-07;
+    const C5: f64 = 2.08757232129817482790e-09;
+    const C6: f64 = -1.13596475577881948265e-11;
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Distance in units in the last place (0 for equal values, including
+    /// two NaNs and ±0); `u64::MAX` when exactly one is NaN.
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a.is_nan() || b.is_nan() {
+            return if a.is_nan() && b.is_nan() {
+                0
+            } else {
+                u64::MAX
+            };
+        }
+        // Map the bit patterns onto a line on which adjacent doubles are
+        // adjacent integers (−0 and +0 both at 0).
+        let key = |x: f64| {
+            let b = x.to_bits() as i64;
+            if b < 0 {
+                i64::MIN - b
+            } else {
+                b
+            }
+        };
+        key(a).abs_diff(key(b))
+    }
+
+    /// A deterministic spread of arguments: the special values, every power
+    /// of two from the smallest subnormal to the largest double and its
+    /// neighbours, log-uniform magnitudes over the whole range, both signs,
+    /// and a dense uniform sweep of `[lo, hi]` (the plant's range).
+    fn arguments(lo: f64, hi: f64, extra: &[f64]) -> Vec<f64> {
+        let mut xs = vec![
+            0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            f64::from_bits(1),
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+            f64::EPSILON,
+            1.0,
+        ];
+        xs.extend_from_slice(extra);
+        for e in -1074..1024 {
+            let p = 2f64.powi(e.max(-1022)) * if e < -1022 { 2f64.powi(e + 1022) } else { 1.0 };
+            xs.extend([
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits() - 1),
+            ]);
+        }
+        // xorshift64*: reproducible without a dependency.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            state.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        };
+        for _ in 0..300_000 {
+            // Any finite double with a uniformly random exponent.
+            let bits = next() & 0x7fef_ffff_ffff_ffff;
+            xs.push(f64::from_bits(bits));
+        }
+        for _ in 0..300_000 {
+            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            xs.push(lo + (hi - lo) * u);
+        }
+        // Both signs of everything.
+        let negated: Vec<f64> = xs.iter().map(|x| -x).collect();
+        xs.extend(negated);
+        xs
+    }
+
+    /// The largest ulp distance of `f` from `reference` over `xs`, and where.
+    fn worst(xs: &[f64], f: impl Fn(f64) -> f64, reference: impl Fn(f64) -> f64) -> (u64, f64) {
+        xs.iter()
+            .map(|&x| (ulps(f(x), reference(x)), x))
+            .max_by_key(|&(d, _)| d)
+            .unwrap()
+    }
+
+    #[test]
+    fn atan_is_musls_and_within_an_ulp_of_std() {
+        // The plant's arguments f3 + f4 l̇ lie within a few units of 0; the
+        // reduction's interval boundaries are probed on both sides.
+        let edges = [
+            0.4375,
+            0.6875,
+            1.1875,
+            2.4375,
+            2f64.powi(-27),
+            2f64.powi(66),
+        ];
+        let around: Vec<f64> = edges
+            .iter()
+            .flat_map(|&e: &f64| {
+                (-3i64..=3).map(move |d| f64::from_bits((e.to_bits() as i64 + d) as u64))
+            })
+            .collect();
+        let xs = arguments(-20.0, 20.0, &around);
+        let (d, x) = worst(&xs, atan, libm::atan);
+        assert_eq!(d, 0, "atan({x:e}) is not musl's");
+        for lanes in xs.chunks_exact(6) {
+            let lanes: [f64; 6] = lanes.try_into().unwrap();
+            let six = atan6(lanes);
+            for (x, y) in lanes.iter().zip(six) {
+                assert_eq!(ulps(y, atan(*x)), 0, "atan6 differs from atan at {x:e}");
+            }
+        }
+        let (d, x) = worst(&xs, atan, f64::atan);
+        assert!(d <= 1, "atan({x:e}) is {d} ulp from std's");
+        assert!(atan(f64::NAN).is_nan());
+        assert_eq!(atan(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(atan(f64::NEG_INFINITY), -std::f64::consts::FRAC_PI_2);
+    }
+
+    #[test]
+    fn sin_cos_within_an_ulp_of_std() {
+        // Joint angles lie in [−π, π]; multiples of π/2 (where the
+        // reduction cancels) are probed closely.
+        let mut edges: Vec<f64> = (-64..=64)
+            .map(|k| k as f64 * std::f64::consts::FRAC_PI_2)
+            .collect();
+        edges.extend([
+            std::f64::consts::FRAC_PI_4,
+            1.0e6,
+            2f64.powi(20) * 1.5707963267948966,
+        ]);
+        let around: Vec<f64> = edges
+            .iter()
+            .flat_map(|&e: &f64| {
+                (-5i64..=5).map(move |d| f64::from_bits((e.to_bits() as i64 + d) as u64))
+            })
+            .collect();
+        let xs = arguments(-7.0, 7.0, &around);
+        let (d, x) = worst(&xs, |x| sin_cos(x).0, f64::sin);
+        assert!(d <= 1, "sin({x:e}) is {d} ulp from std's");
+        let (d, x) = worst(&xs, |x| sin_cos(x).1, f64::cos);
+        assert!(d <= 1, "cos({x:e}) is {d} ulp from std's");
+        assert_eq!(sin_cos(-0.0).0.to_bits(), (-0.0f64).to_bits());
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        let (s, c) = sin_cos(f64::INFINITY);
+        assert!(s.is_nan() && c.is_nan());
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
+    }
+}
