@@ -23,6 +23,7 @@ impl Model for LambdaArm {
     const DESCRIPTION: &'static str = "Planar two-joint, six-muscle arm under the λ model of the equilibrium-point hypothesis (Gribble & Ostry 1996): inputs are the muscles' central threshold lengths λ";
     const STATE_TAG: [u8; 4] = *b"LARM";
 
+    #[inline]
     fn table() -> &'static [Variable] {
         variables::table()
     }
@@ -48,6 +49,7 @@ impl Model for LambdaArm {
         variables::default_inputs()
     }
 
+    #[inline]
     fn zero_inputs() -> Inputs {
         Inputs {
             lambda: [0.0; MUSCLE_COUNT],
@@ -63,10 +65,12 @@ impl Model for LambdaArm {
         variables::set_parameter(p, field, value)
     }
 
+    #[inline]
     fn input(u: &Inputs, field: Field) -> Option<f64> {
         variables::input_value(u, field)
     }
 
+    #[inline]
     fn set_input(u: &mut Inputs, field: Field, value: f64) -> bool {
         variables::set_input(u, field, value)
     }
@@ -78,14 +82,17 @@ impl Model for LambdaArm {
         })
     }
 
+    #[inline]
     fn time(sim: &Simulator) -> f64 {
         sim.time()
     }
 
+    #[inline]
     fn internal_step(p: &Parameters) -> f64 {
         p.integration_step
     }
 
+    #[inline]
     fn set_sim_inputs(sim: &mut Simulator, u: &Inputs) {
         sim.set_inputs(u);
     }
@@ -110,10 +117,12 @@ impl Model for LambdaArm {
         })
     }
 
+    #[inline]
     fn sim_inputs(sim: &Simulator) -> Inputs {
         *sim.inputs()
     }
 
+    #[inline]
     fn output(sim: &Simulator, field: Field) -> Option<f64> {
         // A controller reading the hand's position and velocity needs no
         // evaluation of the dynamics.

@@ -672,6 +672,7 @@ fn build() -> Vec<Variable> {
 }
 
 /// The table, built once.
+#[inline]
 pub fn table() -> &'static [Variable] {
     static TABLE: OnceLock<Vec<Variable>> = OnceLock::new();
     TABLE.get_or_init(build)
@@ -790,6 +791,7 @@ pub fn set_parameter(p: &mut Parameters, field: Field, v: f64) -> bool {
 }
 
 /// The value of an input field.
+#[inline]
 pub fn input_value(u: &Inputs, field: Field) -> Option<f64> {
     match field {
         Field::Lambda(i) => Some(u.lambda[i]),
@@ -799,6 +801,7 @@ pub fn input_value(u: &Inputs, field: Field) -> Option<f64> {
 }
 
 /// Writes an input field; `false` if the field is not an input.
+#[inline]
 pub fn set_input(u: &mut Inputs, field: Field, v: f64) -> bool {
     match field {
         Field::Lambda(i) => u.lambda[i] = v,
@@ -809,6 +812,7 @@ pub fn set_input(u: &mut Inputs, field: Field, v: f64) -> bool {
 }
 
 /// The value of an output field.
+#[inline]
 pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
     Some(match field {
         Field::Angle(j) => o.angle[j],
@@ -831,6 +835,7 @@ pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
 
 /// Whether an output follows from the state alone (the fields of
 /// [`crate::model::Simulator::state_outputs`]).
+#[inline]
 pub fn follows_from_state(field: Field) -> bool {
     matches!(
         field,

@@ -389,12 +389,14 @@ impl Simulator {
     pub fn params(&self) -> &Parameters {
         &self.params
     }
+    #[inline]
     pub fn time(&self) -> f64 {
         self.time
     }
     pub fn state(&self) -> &State {
         &self.state
     }
+    #[inline]
     pub fn inputs(&self) -> &Inputs {
         &self.inputs
     }
@@ -409,6 +411,7 @@ impl Simulator {
     }
 
     /// [`Simulator::outputs`] by reference.
+    #[inline]
     pub fn full_outputs(&self) -> &Outputs {
         self.outputs.0.get_or_init(|| self.compute_outputs())
     }
@@ -418,6 +421,7 @@ impl Simulator {
     /// muscle lengths, velocities and forces, joint torques. The other
     /// fields are zero. Cheaper than [`Simulator::full_outputs`], and equal
     /// to it in these fields.
+    #[inline]
     pub fn state_outputs(&self) -> &Outputs {
         self.state_outputs
             .0
@@ -438,12 +442,14 @@ impl Simulator {
     }
 
     /// Sets the inputs held from now on.
+    #[inline]
     pub fn set_inputs(&mut self, inputs: &Inputs) {
         self.inputs = *inputs;
         self.outputs.0.take();
     }
 
     /// Sets the input rates used over the next `advance` only.
+    #[inline]
     pub fn set_input_rates(&mut self, rates: &InputRates) {
         self.rates = *rates;
         self.outputs.0.take();
