@@ -1016,8 +1016,9 @@ impl<M: Model> Instance<M> {
             }
         }
         let dt = M::internal_step(&self.model.params);
-        let internal_steps = (h / dt).ceil();
-        if internal_steps > MAX_INTERNAL_STEPS_PER_DO_STEP {
+        // ⌈h/dt⌉ > MAX ⟺ h/dt > MAX (MAX is a whole number).
+        if h / dt > MAX_INTERNAL_STEPS_PER_DO_STEP {
+            let internal_steps = (h / dt).ceil();
             return Err(self.error(format!(
                 "communicationStepSize = {h} s would take {internal_steps:e} internal steps of {dt} s \
                  (at most {MAX_INTERNAL_STEPS_PER_DO_STEP:e} per {}): use shorter communication steps",
@@ -1127,7 +1128,7 @@ impl<M: Model> Instance<M> {
             start: self.time(),
             h,
             // As the simulator splits a step: equal internal steps <= dt.
-            internal_steps: ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64,
+            internal_steps: crate::model::stepping::substep_count(h, dt),
             undo,
             model: std::marker::PhantomData,
         })

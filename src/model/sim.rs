@@ -472,7 +472,7 @@ impl Simulator {
             return Ok(());
         }
         let dt = self.params.integration_step;
-        let n = ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        let n = super::stepping::substep_count(h, dt);
         let sub = h / n as f64;
         let t0 = self.time;
         let start_inputs = self.inputs;

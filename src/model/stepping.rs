@@ -7,12 +7,27 @@
 //! The λ plant's `Simulator::advance` (`sim.rs`) does the same arithmetic
 //! inline; `substeps` states it once for the plants that come after it.
 
+/// The number of sub-steps of a step of length `h` with internal step `dt`:
+/// `⌈h/dt⌉` (a step a hair over a multiple of `dt`, by rounding, does not get
+/// an extra sliver), at least 1. At most one internal step, the usual case,
+/// is told without `ceil` (a library call on x86-64 without SSE4.1); the
+/// result is the same.
+#[inline]
+pub fn substep_count(h: f64, dt: f64) -> u64 {
+    let x = (h / dt) * (1.0 - 1e-12);
+    if x <= 1.0 {
+        1
+    } else {
+        x.ceil().max(1.0) as u64
+    }
+}
+
 /// The sub-steps of a step of length `h` from `t0` with internal step `dt`:
 /// `(start, end)` pairs, `n = ⌈h/dt⌉` of them (a step a hair over a multiple
 /// of `dt`, by rounding, does not get an extra sliver), each `h/n` long, the
 /// last ending at `t0 + h` exactly.
 pub fn substeps(t0: f64, h: f64, dt: f64) -> impl Iterator<Item = (f64, f64)> {
-    let n = ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+    let n = substep_count(h, dt);
     let sub = h / n as f64;
     (0..n).map(move |k| {
         let ta = t0 + k as f64 * sub;
@@ -52,6 +67,34 @@ mod tests {
         assert!((two[0].1 - 0.0015).abs() < 1e-18);
         // 0.001 / 0.0005 is 2 up to rounding, not 3.
         assert_eq!(substeps(0.0, 0.001, 0.0005).count(), 2);
+    }
+
+    #[test]
+    fn substep_count_is_the_ceiling_formula() {
+        let formula = |h: f64, dt: f64| ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        let dts = [0.001, 0.002, 0.0005, 1e-4, 0.0013];
+        for &dt in &dts {
+            for k in 0..400 {
+                let h = dt * (k as f64) / 37.0;
+                for h in [
+                    h,
+                    h * (1.0 + 1e-12),
+                    h * (1.0 - 1e-12),
+                    h + dt,
+                    dt,
+                    dt * 1.5,
+                ] {
+                    assert_eq!(
+                        substep_count(h, dt),
+                        formula(h, dt),
+                        "h = {h:e}, dt = {dt:e}"
+                    );
+                }
+            }
+        }
+        for h in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-300] {
+            assert_eq!(substep_count(h, 0.001), formula(h, 0.001), "h = {h:e}");
+        }
     }
 
     #[test]
