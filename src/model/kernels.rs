@@ -1,14 +1,14 @@
-//! Two elementary functions of every evaluation, inlined: `atan` (the
-//! force–velocity law, six per evaluation, [`atan6`] does them at once)
-//! and `sin_cos` (the two joint angles).
+//! The three elementary functions of every evaluation, inlined: `atan` (the
+//! force–velocity law, six per evaluation: [`atan6`] does them at once),
+//! `expm1` (the steady-state force, six per reflex drive: [`expm1_6`]) and
+//! `sin_cos` (the two joint angles).
 //!
 //! Each is the algorithm of musl's libm (FreeBSD's msun, as ported to Rust by
 //! the `libm` crate), written without its early returns so that it inlines,
-//! and (`atan6`) vectorizes over the six muscles: glibc's versions are calls
-//! that also save and restore the rounding mode (about 68 instructions per
-//! atan, 120 per sincos). expm1 stays std's: the same treatment of musl's
-//! expm1 measured no cheaper than glibc's (its reconstruction has four
-//! cases, and the compiler did not vectorize it).
+//! and (`atan6`, `expm1_6`) so that the compiler vectorizes it over the six
+//! muscles (two lanes with x86-64's baseline SSE2): glibc's versions are
+//! calls that also save and restore the rounding mode (about 68
+//! instructions per atan, 65 per expm1, 120 per sincos).
 //!
 //! Accuracy (tests below, over the arguments the plant meets and well beyond:
 //! 0, ±subnormal, every power of two, random doubles of every exponent,
@@ -16,6 +16,9 @@
 //! - `atan` and `atan6` return exactly what musl's atan does, bit for bit
 //!   (musl documents it as below 1 ulp), and are within 1 ulp of std's
 //!   (glibc's);
+//! - `expm1_6` returns exactly musl's expm1 when all six arguments lie in
+//!   [0, 56 ln 2) (it is then vectorized; the plant's c A always do) and
+//!   std's `exp_m1` otherwise: within 1 ulp of std's throughout;
 //! - `sin_cos` uses musl's reduction by π/2 (in three parts, to 151 bits
 //!   where cancellation needs it) and its kernels, within 1 ulp of std's;
 //!   beyond |x| = 2^20 π/2 it calls std's.
@@ -145,6 +148,73 @@ pub fn atan6(x: [f64; 6]) -> [f64; 6] {
         let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
         let r = hi - ((t * (s1 + s2) - lo) - t);
         out[i] = r.copysign(x[i]);
+    }
+    out
+}
+
+/// expm1(x) = eˣ − 1 of six values at once: musl's algorithm, vectorized
+/// when all six lie in [0, 56 ln 2) (the steady-state force's c A always
+/// does: A ≥ 0), std's `exp_m1` for each otherwise. Bit for bit musl's.
+#[inline(always)]
+pub fn expm1_6(x: [f64; 6]) -> [f64; 6] {
+    const LN2_HI: f64 = 6.93147180369123816490e-01;
+    const LN2_LO: f64 = 1.90821492927058770002e-10;
+    const INVLN2: f64 = 1.44269504088896338700e+00;
+    const Q1: f64 = -3.33333333333331316428e-02;
+    const Q2: f64 = 1.58730158725481460165e-03;
+    const Q3: f64 = -7.93650757867487942473e-05;
+    const Q4: f64 = 4.00821782732936239552e-06;
+    const Q5: f64 = -2.01099218183624371326e-07;
+    // 1.5 · 2^52: adding it to a whole number k puts k in the low bits.
+    const TO_INT: f64 = 6755399441055744.0;
+    // musl's thresholds on the high word: 0.5 ln 2, 1.5 ln 2, 56 ln 2.
+    let half_ln2 = f64::from_bits(0x3fd6_2e43_0000_0000);
+    let three_half_ln2 = f64::from_bits(0x3ff0_a2b2_0000_0000);
+    let limit = f64::from_bits(0x4043_687a_0000_0000);
+    if !x.iter().all(|&x| (0.0..limit).contains(&x)) {
+        return x.map(f64::exp_m1);
+    }
+    let mut out = [0.0; 6];
+    for i in 0..6 {
+        let x = x[i];
+        // k = 0 below 0.5 ln 2, 1 below 1.5 ln 2, else ⌊x/ln 2 + 1/2⌋.
+        let kt = ((INVLN2 * x + 0.5) as i32) as f64;
+        let kf = if x < half_ln2 {
+            0.0
+        } else if x < three_half_ln2 {
+            1.0
+        } else {
+            kt
+        };
+        let hi = x - kf * LN2_HI; // exact
+        let lo = kf * LN2_LO;
+        let r = hi - lo;
+        let c = (hi - r) - lo;
+        let hfx = 0.5 * r;
+        let hxs = r * hfx;
+        let r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))));
+        let t = 3.0 - r1 * hfx;
+        let e = hxs * ((r1 - t) / (6.0 - r * t));
+        // For k = 0 (c = 0) the forms below are musl's r − (r e − hxs).
+        let e = (r * (e - c) - c) - hxs;
+        // 2^k and 2^-k from the low bits of kf + TO_INT (0 ≤ k ≤ 56).
+        let kbits = (kf + TO_INT).to_bits();
+        let twopk = f64::from_bits(kbits.wrapping_add(0x3ff) << 52);
+        let uf = f64::from_bits(0x3ffu64.wrapping_sub(kbits) << 52);
+        let small_k = (r - e + (1.0 - uf)) * twopk;
+        let large_k = (r - (e + uf) + 1.0) * twopk;
+        let k1_low = -2.0 * (e - (r + 0.5));
+        let y = if kf == 1.0 && r < -0.25 {
+            k1_low
+        } else if kf < 20.0 {
+            // For k = 0 and 1 the same as musl's special forms (scaling by
+            // a power of two commutes with rounding).
+            small_k
+        } else {
+            large_k
+        };
+        // Keeps −0 (expm1 has the sign of x).
+        out[i] = y.copysign(x);
     }
     out
 }
@@ -350,6 +420,72 @@ mod tests {
         assert!(atan(f64::NAN).is_nan());
         assert_eq!(atan(-0.0).to_bits(), (-0.0f64).to_bits());
         assert_eq!(atan(f64::NEG_INFINITY), -std::f64::consts::FRAC_PI_2);
+    }
+
+    #[test]
+    fn expm1_6_is_musls_and_within_an_ulp_of_std() {
+        // The plant's arguments c A ≥ 0 are a few units; musl's thresholds
+        // (0.5 ln 2, 1.5 ln 2, 56 ln 2 on the high word, the switches at
+        // k = 20 and r = −0.25) are probed on both sides.
+        let ln2 = std::f64::consts::LN_2;
+        let mut edges = vec![0.5 * ln2, 1.5 * ln2, 56.0 * ln2, 709.78, 2f64.powi(-54)];
+        edges.extend((0..60).map(|k| (k as f64 + 0.5) * ln2));
+        edges.extend([ln2 - 0.25, 19.5 * ln2, 20.5 * ln2]);
+        let around: Vec<f64> = edges
+            .iter()
+            .flat_map(|&e: &f64| {
+                (-3i64..=3).map(move |d| f64::from_bits((e.to_bits() as i64 + d) as u64))
+            })
+            .collect();
+        let xs = arguments(-45.0, 45.0, &around);
+        // Six at a time, in groups that take the vectorized path (all in
+        // [0, 56 ln 2)) and groups that do not.
+        let limit = 56.0 * ln2;
+        let fast: Vec<f64> = xs
+            .iter()
+            .copied()
+            .filter(|x| (0.0..limit).contains(x))
+            .collect();
+        let expm1_each = |xs: &[f64]| -> Vec<f64> {
+            xs.chunks(6)
+                .flat_map(|c| {
+                    let mut six = [0.0; 6];
+                    six[..c.len()].copy_from_slice(c);
+                    expm1_6(six)[..c.len()].to_vec()
+                })
+                .collect()
+        };
+        for (x, y) in fast.iter().zip(expm1_each(&fast)) {
+            assert_eq!(ulps(y, libm::expm1(*x)), 0, "expm1({x:e}) is not musl's");
+        }
+        let mut worst = (0, 0.0);
+        for (x, y) in xs.iter().zip(expm1_each(&xs)) {
+            let d = ulps(y, x.exp_m1());
+            if d > worst.0 {
+                worst = (d, *x);
+            }
+        }
+        assert!(
+            worst.0 <= 1,
+            "expm1({:e}) is {} ulp from std's",
+            worst.1,
+            worst.0
+        );
+        let special = expm1_6([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e-310,
+        ]);
+        assert_eq!(special[0].to_bits(), 0);
+        assert_eq!(special[1].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(special[2], f64::INFINITY);
+        assert_eq!(special[3], -1.0);
+        assert!(special[4].is_nan());
+        assert_eq!(special[5], 1e-310);
+        assert_eq!(expm1_6([-0.0; 6])[0].to_bits(), (-0.0f64).to_bits());
     }
 
     #[test]

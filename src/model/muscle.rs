@@ -16,6 +16,17 @@ pub fn steady_force(law: &MuscleLaw, m: &Muscle, activation: f64) -> f64 {
     m.rho * (law.c * activation).exp_m1()
 }
 
+/// [`steady_force`] of the six muscles at once (one vectorized expm1).
+#[inline]
+pub fn steady_forces(
+    law: &MuscleLaw,
+    muscles: &[Muscle; MUSCLE_COUNT],
+    activation: &[f64; MUSCLE_COUNT],
+) -> [f64; MUSCLE_COUNT] {
+    let e = kernels::expm1_6(activation.map(|a| law.c * a));
+    std::array::from_fn(|i| muscles[i].rho * e[i])
+}
+
 /// Force–velocity factor f(l̇) = f1 + f2 atan(f3 + f4 l̇), l̇ the lengthening
 /// velocity (m/s, lengthening positive).
 #[inline]

@@ -25,7 +25,9 @@ use std::collections::VecDeque;
 use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
-use super::muscle::{activation, force_velocities, force_velocity, steady_force, total_force_with};
+use super::muscle::{
+    activation, force_velocities, force_velocity, steady_force, steady_forces, total_force_with,
+};
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
 
@@ -627,8 +629,8 @@ impl Simulator {
         };
         for i in 0..MUSCLE_COUNT {
             d.activation[i] = activation(law, length[i], velocity[i], lambda[i]);
-            d.target[i] = steady_force(law, &self.params.muscles[i], d.activation[i]);
         }
+        d.target = steady_forces(law, &self.params.muscles, &d.activation);
         d
     }
 
