@@ -1025,7 +1025,11 @@ impl<M: Model> Instance<M> {
                 self.func
             )));
         }
-        // The ramp must stay inside each input's range.
+        // The ramp must stay inside each input's range (no rates, no ramp:
+        // the usual doStep without input derivatives skips the loop).
+        if self.model.rates == M::zero_inputs() {
+            return Ok(());
+        }
         for &v in &self.input_variables {
             let r = M::input(&self.model.rates, v.field).unwrap_or(0.0);
             if r == 0.0 {
