@@ -415,7 +415,12 @@ impl Simulator {
     /// [`Simulator::outputs`] by reference.
     #[inline]
     pub fn full_outputs(&self) -> &Outputs {
-        self.outputs.0.get_or_init(|| self.compute_outputs())
+        let cell = &self.outputs.0;
+        if cell.get().is_none() {
+            // As in state_outputs: set() saves get_or_init's copies.
+            let _ = cell.set(self.compute_outputs());
+        }
+        cell.get_or_init(|| self.compute_outputs())
     }
 
     /// The outputs that follow from the state alone, without the dynamics:
@@ -425,9 +430,13 @@ impl Simulator {
     /// to it in these fields.
     #[inline]
     pub fn state_outputs(&self) -> &Outputs {
-        self.state_outputs
-            .0
-            .get_or_init(|| self.compute_state_outputs())
+        let cell = &self.state_outputs.0;
+        if cell.get().is_none() {
+            // set() inlines, where get_or_init's out-of-line initializer
+            // copied the 350-byte outputs twice on their way into the cell.
+            let _ = cell.set(self.compute_state_outputs());
+        }
+        cell.get_or_init(|| self.compute_state_outputs())
     }
     /// The λ set that holds the initial posture at rest (the uniform
     /// co-contraction set when none does: see [`Simulator::equilibrium_error`]).
