@@ -515,14 +515,11 @@ impl Simulator {
                 continue;
             }
             match self.step(ta, step, &inputs_at) {
-                Ok((next, drive_end)) => {
+                Ok(next) => {
                     self.state = next;
                     self.here.0 = kinetics(&self.params, &self.paths, &next);
                     self.time = tb;
                     self.inputs = inputs_at(tb);
-                    if let Some(d) = drive_end {
-                        self.drive.0.set(Some(d));
-                    }
                     self.record_history();
                 }
                 Err(what) => {
@@ -542,14 +539,10 @@ impl Simulator {
     }
 
     /// One internal step from the current state at `t` (AB2, or Heun
-    /// without a usable previous step); also returns the drive at the
-    /// step's end if it was worked out, for the outputs and the next step.
-    fn step(
-        &mut self,
-        t: f64,
-        h: f64,
-        inputs_at: &dyn Fn(f64) -> Inputs,
-    ) -> Result<(State, Option<DriveAt>), String> {
+    /// without a usable previous step). On success it keeps the drive at the
+    /// step's end if it was worked out, for the outputs and the next step
+    /// (returning it made the result a 300-byte copy).
+    fn step(&mut self, t: f64, h: f64, inputs_at: &dyn Fn(f64) -> Inputs) -> Result<State, String> {
         let te = t + h;
         let u0 = inputs_at(t);
         // With a delay the drive does not depend on the state, so it is
@@ -597,7 +590,10 @@ impl Simulator {
             derivative: f0,
             end_inputs: inputs_at(te),
         });
-        Ok((next, drive_end))
+        if let Some(d) = drive_end {
+            self.drive.0.set(Some(d));
+        }
+        Ok(next)
     }
 
     /// [`Simulator::delayed_drive`], taken from the one kept if it was worked
