@@ -105,8 +105,7 @@ pub struct Trig {
 
 impl Trig {
     pub fn new(q: [f64; 2]) -> Trig {
-        let (s1, c1) = kernels::sin_cos(q[0]);
-        let (s2, c2) = kernels::sin_cos(q[1]);
+        let ([s1, s2], [c1, c2]) = kernels::sin_cos2(q);
         Trig {
             sin: [s1, s2],
             cos: [c1, c2],

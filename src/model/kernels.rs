@@ -1,7 +1,7 @@
 //! The three elementary functions of every evaluation, inlined: `atan` (the
 //! force–velocity law, six per evaluation: [`atan6`] does them at once),
 //! `expm1` (the steady-state force, six per reflex drive: [`expm1_6`]) and
-//! `sin_cos` (the two joint angles).
+//! `sin_cos` (the two joint angles: [`sin_cos2`]).
 //!
 //! Each is the algorithm of musl's libm (FreeBSD's msun, as ported to Rust by
 //! the `libm` crate), written without its early returns so that it inlines,
@@ -21,7 +21,8 @@
 //!   std's `exp_m1` otherwise: within 1 ulp of std's throughout;
 //! - `sin_cos` uses musl's reduction by π/2 (in three parts, to 151 bits
 //!   where cancellation needs it) and its kernels, within 1 ulp of std's;
-//!   beyond |x| = 2^20 π/2 it calls std's.
+//!   beyond |x| = 2^20 π/2 it calls std's. `sin_cos2` is the same bit for
+//!   bit.
 //!
 //! Rounding mode: round to nearest, as everywhere in Rust.
 
@@ -270,6 +271,50 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// [`sin_cos`] of two angles at once (the arm's joints), in a form the
+/// compiler vectorizes: the same arithmetic, so the same results bit for
+/// bit. When either angle lies within 2^-16 of its size of a multiple of π/2
+/// (its reduction needs more bits) or beyond 2^20 π/2, each goes through
+/// [`sin_cos`].
+#[inline(always)]
+pub fn sin_cos2(x: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    const TO_INT: f64 = 1.5 / f64::EPSILON;
+    const INV_PIO2: f64 = 6.36619772367581382433e-01;
+    const PIO2_1: f64 = 1.57079632673412561417e+00;
+    const PIO2_1T: f64 = 6.07710050650619224932e-11;
+    let high = |x: f64| (x.to_bits() >> 32) as u32 & 0x7fff_ffff;
+    let exponent = |y: f64| (y.to_bits() >> 52) as i32 & 0x7ff;
+    let scalar = |x: [f64; 2]| {
+        let (a, b) = (sin_cos(x[0]), sin_cos(x[1]));
+        ([a.0, b.0], [a.1, b.1])
+    };
+    if high(x[0]) >= 0x4139_21fb || high(x[1]) >= 0x4139_21fb {
+        return scalar(x);
+    }
+    let f_n = x.map(|x| (x * INV_PIO2 + TO_INT) - TO_INT);
+    let r = [x[0] - f_n[0] * PIO2_1, x[1] - f_n[1] * PIO2_1];
+    let w = f_n.map(|f| f * PIO2_1T);
+    let y0 = [r[0] - w[0], r[1] - w[1]];
+    if (0..2).any(|i| ((high(x[i]) >> 20) as i32) - exponent(y0[i]) > 16) {
+        return scalar(x);
+    }
+    let mut sin = [0.0; 2];
+    let mut cos = [0.0; 2];
+    for i in 0..2 {
+        let y1 = (r[i] - y0[i]) - w[i];
+        let s = k_sin(y0[i], y1);
+        let c = k_cos(y0[i], y1);
+        // Quadrant n mod 4: odd swaps sin and cos; sin is negated in
+        // quadrants 2 and 3, cos in 1 and 2.
+        let n = f_n[i] as i32;
+        let swap = n & 1 != 0;
+        let (a, b) = if swap { (c, s) } else { (s, c) };
+        sin[i] = if n & 2 != 0 { -a } else { a };
+        cos[i] = if (n + 1) & 2 != 0 { -b } else { b };
+    }
+    (sin, cos)
+}
+
 /// sin(x + y) on [−π/4, π/4], y the tail of the reduced argument (musl's
 /// __sin with iy = 1).
 #[inline(always)]
@@ -507,6 +552,17 @@ mod tests {
             })
             .collect();
         let xs = arguments(-7.0, 7.0, &around);
+        for pair in xs.chunks_exact(2) {
+            let (s2, c2) = sin_cos2([pair[0], pair[1]]);
+            for (i, &x) in pair.iter().enumerate() {
+                let (s, c) = sin_cos(x);
+                assert_eq!(
+                    (ulps(s2[i], s), ulps(c2[i], c)),
+                    (0, 0),
+                    "sin_cos2 at {x:e}"
+                );
+            }
+        }
         let (d, x) = worst(&xs, |x| sin_cos(x).0, f64::sin);
         assert!(d <= 1, "sin({x:e}) is {d} ulp from std's");
         let (d, x) = worst(&xs, |x| sin_cos(x).1, f64::cos);
