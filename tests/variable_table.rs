@@ -193,3 +193,38 @@ fn input_start_values_hold_the_default_posture() {
         "the FMU left alone moves from {q0:?} to {q:?}"
     );
 }
+
+#[test]
+fn posture_angles_are_signed_and_span_a_full_turn_either_way() {
+    // The reference posture is a joint angle like any other: flexion and
+    // extension are equally valid, so its range is symmetric about 0 and
+    // reaches a full turn each way, [-2π, 2π].
+    for jn in ["shoulder", "elbow"] {
+        let name = format!("reference_posture.{jn}");
+        let v = variables::by_name(&name).expect("reference posture parameter");
+        let turn = 2.0 * std::f64::consts::PI;
+        assert_eq!(
+            (v.min, v.max),
+            (Some(-turn), Some(turn)),
+            "{name}: range {}",
+            v.range_text()
+        );
+    }
+}
+
+#[test]
+fn joint_angle_outputs_say_how_they_are_measured() {
+    // docs/model.md: the shoulder angle from the +x axis, the elbow angle
+    // relative to the upper arm (flexion positive).
+    let description = |name: &str| &variables::by_name(name).expect(name).description;
+    assert!(
+        description("shoulder.angle").contains("+x axis"),
+        "shoulder.angle: {}",
+        description("shoulder.angle")
+    );
+    assert!(
+        description("elbow.angle").contains("relative to the upper arm"),
+        "elbow.angle: {}",
+        description("elbow.angle")
+    );
+}
