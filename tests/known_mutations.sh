@@ -51,7 +51,9 @@ run() {
 
 mutate src/model/params.rs 'reflex_delay: 0.030,' 'reflex_delay: 0.020,'
 run reflex_delay_20ms
-mutate src/model/muscle.rs 'f1 + f2 * (f3 + f4 * velocity).atan()' 'f1 + f2 * (f3 - f4 * velocity).atan()'
+mutate src/model/muscle.rs '    f3 + f4 * velocity
+}' '    f3 - f4 * velocity
+}'
 run force_velocity_sign
 mutate src/variables.rs 'SegmentField::Mass => &mut seg.mass,' 'SegmentField::Mass => &mut seg.inertia,'
 run mass_parameter_into_inertia

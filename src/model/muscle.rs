@@ -31,15 +31,23 @@ pub fn steady_forces(
 /// velocity (m/s, lengthening positive).
 #[inline]
 pub fn force_velocity(law: &MuscleLaw, velocity: f64) -> f64 {
-    let [f1, f2, f3, f4] = law.force_velocity;
-    f1 + f2 * kernels::atan(f3 + f4 * velocity)
+    let [f1, f2, _, _] = law.force_velocity;
+    f1 + f2 * kernels::atan(force_velocity_argument(law, velocity))
 }
 
 /// [`force_velocity`] of the six muscles at once (one vectorized atan).
 #[inline]
 pub fn force_velocities(law: &MuscleLaw, velocity: &[f64; MUSCLE_COUNT]) -> [f64; MUSCLE_COUNT] {
-    let [f1, f2, f3, f4] = law.force_velocity;
-    kernels::atan6(velocity.map(|v| f3 + f4 * v)).map(|a| f1 + f2 * a)
+    let [f1, f2, _, _] = law.force_velocity;
+    kernels::atan6(velocity.map(|v| force_velocity_argument(law, v))).map(|a| f1 + f2 * a)
+}
+
+/// f3 + f4 l̇, the force–velocity law's argument of atan (written once for
+/// [`force_velocity`] and [`force_velocities`]).
+#[inline]
+fn force_velocity_argument(law: &MuscleLaw, velocity: f64) -> f64 {
+    let [_, _, f3, f4] = law.force_velocity;
+    f3 + f4 * velocity
 }
 
 /// df/dl̇ (s/m): the intrinsic damping the force–velocity law gives per
