@@ -1016,15 +1016,20 @@ impl<M: Model> Instance<M> {
             }
         }
         let dt = M::internal_step(&self.model.params);
-        let internal_steps = (h / dt).ceil();
-        if internal_steps > MAX_INTERNAL_STEPS_PER_DO_STEP {
+        // ⌈h/dt⌉ > MAX ⟺ h/dt > MAX (MAX is a whole number).
+        if h / dt > MAX_INTERNAL_STEPS_PER_DO_STEP {
+            let internal_steps = (h / dt).ceil();
             return Err(self.error(format!(
                 "communicationStepSize = {h} s would take {internal_steps:e} internal steps of {dt} s \
                  (at most {MAX_INTERNAL_STEPS_PER_DO_STEP:e} per {}): use shorter communication steps",
                 self.func
             )));
         }
-        // The ramp must stay inside each input's range.
+        // The ramp must stay inside each input's range (no rates, no ramp:
+        // the usual doStep without input derivatives skips the loop).
+        if self.model.rates == M::zero_inputs() {
+            return Ok(());
+        }
         for &v in &self.input_variables {
             let r = M::input(&self.model.rates, v.field).unwrap_or(0.0);
             if r == 0.0 {
@@ -1127,7 +1132,7 @@ impl<M: Model> Instance<M> {
             start: self.time(),
             h,
             // As the simulator splits a step: equal internal steps <= dt.
-            internal_steps: ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64,
+            internal_steps: crate::model::stepping::substep_count(h, dt),
             undo,
             model: std::marker::PhantomData,
         })

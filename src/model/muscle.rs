@@ -1,7 +1,8 @@
 //! The λ-model muscle law: activation, steady-state force, force–velocity,
 //! passive elasticity.
 
-use super::params::{Muscle, MuscleLaw};
+use super::kernels;
+use super::params::{Muscle, MuscleLaw, MUSCLE_COUNT};
 
 /// Activation A = [l(t−d) − λ + μ l̇(t−d)]⁺ (m).
 #[inline]
@@ -15,12 +16,38 @@ pub fn steady_force(law: &MuscleLaw, m: &Muscle, activation: f64) -> f64 {
     m.rho * (law.c * activation).exp_m1()
 }
 
+/// [`steady_force`] of the six muscles at once (one vectorized expm1).
+#[inline]
+pub fn steady_forces(
+    law: &MuscleLaw,
+    muscles: &[Muscle; MUSCLE_COUNT],
+    activation: &[f64; MUSCLE_COUNT],
+) -> [f64; MUSCLE_COUNT] {
+    let e = kernels::expm1_6(activation.map(|a| law.c * a));
+    std::array::from_fn(|i| muscles[i].rho * e[i])
+}
+
 /// Force–velocity factor f(l̇) = f1 + f2 atan(f3 + f4 l̇), l̇ the lengthening
 /// velocity (m/s, lengthening positive).
 #[inline]
 pub fn force_velocity(law: &MuscleLaw, velocity: f64) -> f64 {
-    let [f1, f2, f3, f4] = law.force_velocity;
-    f1 + f2 * (f3 + f4 * velocity).atan()
+    let [f1, f2, _, _] = law.force_velocity;
+    f1 + f2 * kernels::atan(force_velocity_argument(law, velocity))
+}
+
+/// [`force_velocity`] of the six muscles at once (one vectorized atan).
+#[inline]
+pub fn force_velocities(law: &MuscleLaw, velocity: &[f64; MUSCLE_COUNT]) -> [f64; MUSCLE_COUNT] {
+    let [f1, f2, _, _] = law.force_velocity;
+    kernels::atan6(velocity.map(|v| force_velocity_argument(law, v))).map(|a| f1 + f2 * a)
+}
+
+/// f3 + f4 l̇, the force–velocity law's argument of atan (written once for
+/// [`force_velocity`] and [`force_velocities`]).
+#[inline]
+fn force_velocity_argument(law: &MuscleLaw, velocity: f64) -> f64 {
+    let [_, _, f3, f4] = law.force_velocity;
+    f3 + f4 * velocity
 }
 
 /// df/dl̇ (s/m): the intrinsic damping the force–velocity law gives per
@@ -42,5 +69,12 @@ pub fn passive_force(m: &Muscle, length: f64) -> f64 {
 /// never negative because a muscle cannot push.
 #[inline]
 pub fn total_force(law: &MuscleLaw, m: &Muscle, developed: f64, length: f64, velocity: f64) -> f64 {
-    (developed * force_velocity(law, velocity) + passive_force(m, length)).max(0.0)
+    total_force_with(m, developed, force_velocity(law, velocity), length)
+}
+
+/// [`total_force`] with the force–velocity factor `fv` already worked out
+/// (by [`force_velocities`], for the six muscles at once).
+#[inline]
+pub fn total_force_with(m: &Muscle, developed: f64, fv: f64, length: f64) -> f64 {
+    (developed * fv + passive_force(m, length)).max(0.0)
 }

@@ -25,7 +25,9 @@ use std::collections::VecDeque;
 use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
-use super::muscle::{activation, force_velocity, steady_force, total_force};
+use super::muscle::{
+    activation, force_velocities, force_velocity, steady_force, steady_forces, total_force_with,
+};
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
 
@@ -389,12 +391,14 @@ impl Simulator {
     pub fn params(&self) -> &Parameters {
         &self.params
     }
+    #[inline]
     pub fn time(&self) -> f64 {
         self.time
     }
     pub fn state(&self) -> &State {
         &self.state
     }
+    #[inline]
     pub fn inputs(&self) -> &Inputs {
         &self.inputs
     }
@@ -409,8 +413,14 @@ impl Simulator {
     }
 
     /// [`Simulator::outputs`] by reference.
+    #[inline]
     pub fn full_outputs(&self) -> &Outputs {
-        self.outputs.0.get_or_init(|| self.compute_outputs())
+        let cell = &self.outputs.0;
+        if cell.get().is_none() {
+            // As in state_outputs: set() saves get_or_init's copies.
+            let _ = cell.set(self.compute_outputs());
+        }
+        cell.get_or_init(|| self.compute_outputs())
     }
 
     /// The outputs that follow from the state alone, without the dynamics:
@@ -418,10 +428,15 @@ impl Simulator {
     /// muscle lengths, velocities and forces, joint torques. The other
     /// fields are zero. Cheaper than [`Simulator::full_outputs`], and equal
     /// to it in these fields.
+    #[inline]
     pub fn state_outputs(&self) -> &Outputs {
-        self.state_outputs
-            .0
-            .get_or_init(|| self.compute_state_outputs())
+        let cell = &self.state_outputs.0;
+        if cell.get().is_none() {
+            // set() inlines, where get_or_init's out-of-line initializer
+            // copied the 350-byte outputs twice on their way into the cell.
+            let _ = cell.set(self.compute_state_outputs());
+        }
+        cell.get_or_init(|| self.compute_state_outputs())
     }
     /// The λ set that holds the initial posture at rest (the uniform
     /// co-contraction set when none does: see [`Simulator::equilibrium_error`]).
@@ -438,12 +453,14 @@ impl Simulator {
     }
 
     /// Sets the inputs held from now on.
+    #[inline]
     pub fn set_inputs(&mut self, inputs: &Inputs) {
         self.inputs = *inputs;
         self.outputs.0.take();
     }
 
     /// Sets the input rates used over the next `advance` only.
+    #[inline]
     pub fn set_input_rates(&mut self, rates: &InputRates) {
         self.rates = *rates;
         self.outputs.0.take();
@@ -466,7 +483,7 @@ impl Simulator {
             return Ok(());
         }
         let dt = self.params.integration_step;
-        let n = ((h / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        let n = super::stepping::substep_count(h, dt);
         let sub = h / n as f64;
         let t0 = self.time;
         let start_inputs = self.inputs;
@@ -498,14 +515,11 @@ impl Simulator {
                 continue;
             }
             match self.step(ta, step, &inputs_at) {
-                Ok((next, drive_end)) => {
+                Ok(next) => {
                     self.state = next;
                     self.here.0 = kinetics(&self.params, &self.paths, &next);
                     self.time = tb;
                     self.inputs = inputs_at(tb);
-                    if let Some(d) = drive_end {
-                        self.drive.0.set(Some(d));
-                    }
                     self.record_history();
                 }
                 Err(what) => {
@@ -525,14 +539,10 @@ impl Simulator {
     }
 
     /// One internal step from the current state at `t` (AB2, or Heun
-    /// without a usable previous step); also returns the drive at the
-    /// step's end if it was worked out, for the outputs and the next step.
-    fn step(
-        &mut self,
-        t: f64,
-        h: f64,
-        inputs_at: &dyn Fn(f64) -> Inputs,
-    ) -> Result<(State, Option<DriveAt>), String> {
+    /// without a usable previous step). On success it keeps the drive at the
+    /// step's end if it was worked out, for the outputs and the next step
+    /// (returning it made the result a 300-byte copy).
+    fn step(&mut self, t: f64, h: f64, inputs_at: &dyn Fn(f64) -> Inputs) -> Result<State, String> {
         let te = t + h;
         let u0 = inputs_at(t);
         // With a delay the drive does not depend on the state, so it is
@@ -580,7 +590,10 @@ impl Simulator {
             derivative: f0,
             end_inputs: inputs_at(te),
         });
-        Ok((next, drive_end))
+        if let Some(d) = drive_end {
+            self.drive.0.set(Some(d));
+        }
+        Ok(next)
     }
 
     /// [`Simulator::delayed_drive`], taken from the one kept if it was worked
@@ -621,8 +634,8 @@ impl Simulator {
         };
         for i in 0..MUSCLE_COUNT {
             d.activation[i] = activation(law, length[i], velocity[i], lambda[i]);
-            d.target[i] = steady_force(law, &self.params.muscles[i], d.activation[i]);
         }
+        d.target = steady_forces(law, &self.params.muscles, &d.activation);
         d
     }
 
@@ -807,8 +820,9 @@ fn kinetics(p: &Parameters, paths: &MusclePaths, s: &State) -> Kinetics {
     let kin = paths.kinematics_with(&trig, s.q, s.qd);
     let mut muscle_force = [0.0; MUSCLE_COUNT];
     let mut torque = [0.0; 2];
+    let fv = force_velocities(&p.law, &kin.velocity);
     for (i, m) in p.muscles.iter().enumerate() {
-        muscle_force[i] = total_force(&p.law, m, s.force[i], kin.length[i], kin.velocity[i]);
+        muscle_force[i] = total_force_with(m, s.force[i], fv[i], kin.length[i]);
         torque[0] += kin.moment_arm[i][0] * muscle_force[i];
         torque[1] += kin.moment_arm[i][1] * muscle_force[i];
     }
