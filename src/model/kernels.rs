@@ -25,6 +25,17 @@
 //!   bit.
 //!
 //! Rounding mode: round to nearest, as everywhere in Rust.
+//!
+//! These kernels are derived from FreeBSD's msun (fdlibm) as carried by musl
+//! and the `libm` crate, whose notice for these functions is reproduced here
+//! as its terms require:
+//!
+//! > Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+//! >
+//! > Developed at SunPro, a Sun Microsystems, Inc. business.
+//! > Permission to use, copy, modify, and distribute this
+//! > software is freely granted, provided that this notice
+//! > is preserved.
 
 // The coefficients and constants are musl's, digit for digit (each decimal
 // names one double exactly), so that they can be checked against its source;
