@@ -228,3 +228,11 @@ fn joint_angle_outputs_say_how_they_are_measured() {
         description("elbow.angle")
     );
 }
+
+#[test]
+fn a_misspelt_parameter_name_gets_the_right_suggestion() {
+    let near = variables::closest_parameter_names("muscle.reflex_dealy", 3);
+    assert_eq!(near.first(), Some(&"muscle.reflex_delay"), "{near:?}");
+    assert!(near.len() <= 3, "{near:?}");
+    assert!(near.iter().all(|n| variables::by_name(n).is_some()));
+}

@@ -98,6 +98,23 @@ mod tests {
     }
 
     #[test]
+    fn the_last_sub_step_ends_at_t0_plus_h_exactly() {
+        // Where n (h/n) rounds away from h, only the special last end keeps
+        // the plant's time on the master's.
+        let mut rounding_would_drift = 0;
+        for i in 1..2000 {
+            let (t0, h, dt) = (0.00137 * i as f64, 0.00123 * (i % 37 + 1) as f64, 0.0005);
+            let s: Vec<_> = substeps(t0, h, dt).collect();
+            let n = s.len() as f64;
+            assert_eq!(s.last().unwrap().1, t0 + h, "t0 = {t0}, h = {h}");
+            if t0 + n * (h / n) != t0 + h {
+                rounding_would_drift += 1;
+            }
+        }
+        assert!(rounding_would_drift > 0, "no case tells the last end apart");
+    }
+
+    #[test]
     fn ramps_start_at_their_value() {
         assert_eq!(ramp(2.0, 3.0, 1.0, 1.0), 2.0);
         assert_eq!(ramp(2.0, 3.0, 1.0, 1.5), 3.5);
