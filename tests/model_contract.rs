@@ -159,7 +159,11 @@ fn errors_name_the_variable_the_value_and_the_reason() {
 
 #[test]
 fn the_accessors_report_the_simulation() {
-    let p = Parameters::default();
+    // Not the defaults, so that `params` cannot pass by returning them.
+    let p = Parameters {
+        cocontraction: 0.012,
+        ..Parameters::default()
+    };
     let inputs = default_inputs(&p);
     let mut sim = Simulator::new(&p, &inputs, 0.25).unwrap();
     assert_eq!(sim.params(), &p);
@@ -256,6 +260,48 @@ fn advance_sub_steps_evenly_no_longer_than_the_integration_step() {
         history_times(&sim)
     );
     assert_eq!(h.back().unwrap().time, sim.time());
+}
+
+#[test]
+fn advance_ends_exactly_at_t0_plus_h() {
+    // Where n (h/n) rounds away from h, the last sub-step still ends at
+    // t0 + h, so the plant's time never drifts from the master's.
+    let p = Parameters {
+        integration_step: 0.0005,
+        ..Parameters::default()
+    };
+    let inputs = default_inputs(&p);
+    let mut rounding_would_drift = 0;
+    for i in 1..400 {
+        let (t0, h) = (0.00137 * i as f64, 0.00123 * (i % 37 + 1) as f64);
+        let mut sim = Simulator::new(&p, &inputs, t0).unwrap();
+        sim.advance(h).unwrap();
+        assert_eq!(sim.time(), t0 + h, "t0 = {t0}, h = {h}");
+        let n = (h / p.integration_step * (1.0 - 1e-12)).ceil();
+        if t0 + n * (h / n) != t0 + h {
+            rounding_would_drift += 1;
+        }
+    }
+    assert!(rounding_would_drift > 0, "no case tells the last end apart");
+}
+
+#[test]
+fn clone_from_copies_the_whole_simulator() {
+    let p = Parameters::default();
+    let mut inputs = default_inputs(&p);
+    let mut a = Simulator::new(&p, &inputs, 0.0).unwrap();
+    inputs.lambda[0] -= 0.002;
+    a.set_inputs(&inputs);
+    a.advance(0.05).unwrap();
+    let mut other = p.clone();
+    other.cocontraction = 0.015;
+    let mut b = Simulator::new(&other, &default_inputs(&other), 1.0).unwrap();
+    b.clone_from(&a);
+    assert_eq!(b, a);
+    a.advance(0.05).unwrap();
+    b.advance(0.05).unwrap();
+    assert_eq!(b.outputs(), a.outputs());
+    assert_eq!(b.time(), a.time());
 }
 
 #[test]

@@ -1067,6 +1067,71 @@ fn smooth_run(h: f64, d: f64) -> [f64; 2] {
     sim.outputs().hand
 }
 
+/// As [`smooth_run`], with the inputs changed again mid-run (λ jumps at a
+/// step boundary) and, if `uneven`, communication steps of a tenth, nine
+/// tenths and the whole internal step in turn.
+fn run_with_a_jump(h: f64, uneven: bool) -> [f64; 2] {
+    let mut p = Parameters {
+        initial_angles: [40.0 * DEG, 97.0 * DEG],
+        integration_step: h,
+        joint_viscosity: [2.0, 2.0],
+        ..Parameters::default()
+    };
+    p.law.reflex_delay = 0.0;
+    let mut inputs = Inputs {
+        lambda: statics::equilibrium_lambda(&p, p.initial_angles).unwrap(),
+        hand_force: [0.0; 2],
+    };
+    let mut sim = Simulator::new(&p, &inputs, 0.0).unwrap();
+    inputs.lambda[BICEPS_LONG] -= 0.001;
+    sim.set_inputs(&inputs);
+    // 0.1 h then 0.9 h (nine times longer) then h: 2 h per cycle, so the
+    // jump and the end fall on step boundaries.
+    let steps: &[f64] = if uneven { &[0.1, 0.9, 1.0] } else { &[1.0] };
+    let mut t: f64 = 0.0;
+    let mut k = 0;
+    while t < 0.4 - 1e-12 {
+        if (t - 0.2).abs() < 1e-12 {
+            inputs.lambda[BICEPS_LONG] += 0.0015;
+            inputs.lambda[PECTORALIS] += 0.0005;
+            sim.set_inputs(&inputs);
+        }
+        let dt = steps[k % steps.len()] * h;
+        sim.advance(dt).unwrap();
+        t = sim.time();
+        k += 1;
+    }
+    sim.outputs().hand
+}
+
+#[test]
+fn the_integration_stays_second_order_across_input_jumps_and_uneven_steps() {
+    // After a jump of the inputs the previous derivative belongs to other
+    // inputs: extrapolating it (AB2 across the jump) leaves an O(h) error
+    // and first order. A step much longer than the previous one makes the
+    // variable-step AB2 lose zero-stability; both restart with Heun. Steps
+    // 2, 1 ms against 0.25 ms as above (second order: ratio 4.2).
+    let expected = (4.0 - 0.0625) / (1.0 - 0.0625);
+    for uneven in [false, true] {
+        let reference = run_with_a_jump(0.25e-3, uneven);
+        let error = |h: f64| {
+            let x = run_with_a_jump(h, uneven);
+            (x[0] - reference[0]).hypot(x[1] - reference[1])
+        };
+        let (e2, e1) = (error(2e-3), error(1e-3));
+        println!(
+            "uneven = {uneven}: hand error {e2:.3e} m at 2 ms, {e1:.3e} m at 1 ms: ratio {:.2}",
+            e2 / e1
+        );
+        assert!(e1 > 1e-12, "no error to measure ({e1:e})");
+        assert!(
+            (e2 / e1 - expected).abs() < 0.15 * expected,
+            "uneven = {uneven}: error ratio {} for a halved step: not second order ({expected})",
+            e2 / e1
+        );
+    }
+}
+
 #[test]
 fn the_integration_converges_at_second_order_with_and_without_delay() {
     // AB2's error falls 4× per halving. Against a reference at 0.25 ms, which

@@ -173,8 +173,11 @@ fn continues(end: &Inputs, u: &Inputs) -> bool {
 }
 
 /// AB2 takes the previous derivative only for steps at most this many times
-/// longer than the previous one (the variable-step form stays zero-stable
-/// below 1 + √2).
+/// longer than the previous one. (Adams methods are zero-stable for any
+/// step ratio ω; the bound keeps the difference f₀ − f₋₁, and its
+/// rounding, from being extrapolated over many times its own interval, and
+/// the parasitic root ω h λ / 2 small. The 1 + √2 bound some texts give is
+/// BDF2's.)
 const MAX_STEP_RATIO: f64 = 2.0;
 
 /// Joint speeds beyond this (rad/s, about 57 000 °/s) are no human movement:
