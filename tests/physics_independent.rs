@@ -981,7 +981,8 @@ fn static_equilibria_balance_the_torques_worked_out_by_hand() {
 /// A straight arm (q2 = 0) spinning about the shoulder with no muscle force
 /// stays straight at constant speed (h = m2 l1 r2 sin q2 = 0), so every
 /// muscle length is a known function of time; the activation must read it
-/// exactly d ago, also when t − d falls between the stored samples.
+/// exactly d ago, also when t − d falls between the stored samples and
+/// when they are unevenly spaced.
 #[test]
 fn activation_reads_length_and_velocity_exactly_d_ago_between_samples() {
     let omega = 1.2;
@@ -1007,9 +1008,15 @@ fn activation_reads_length_and_velocity_exactly_d_ago_between_samples() {
         }
         out
     };
-    for k in 1..=200 {
-        sim.advance(1e-3).unwrap();
-        let t = k as f64 * 1e-3;
+    // Uniform steps (the delay line's O(1) guess is the sample), then
+    // uneven ones (the guess is off and the search around it must walk).
+    let uneven = [0.2e-3, 1e-3, 0.5e-3, 0.3e-3, 1e-3, 0.7e-3];
+    let steps = (0..200)
+        .map(|_| 1e-3)
+        .chain((0..300).map(|k| uneven[k % uneven.len()]));
+    for h in steps {
+        sim.advance(h).unwrap();
+        let t = sim.time();
         let s = sim.state();
         assert!(
             s.q[1] == 0.0 && close(s.q[0], Q_REF[0] + omega * t, 1e-12),
