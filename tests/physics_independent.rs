@@ -985,7 +985,9 @@ fn static_equilibria_balance_the_torques_worked_out_by_hand() {
 /// when they are unevenly spaced.
 #[test]
 fn activation_reads_length_and_velocity_exactly_d_ago_between_samples() {
-    let omega = 1.2;
+    // Fast enough (rad/s) that a wrong cubic term in the delay line's
+    // Hermite interpolation, an error of order ω³ h³, exceeds the tolerance.
+    let omega = 4.0;
     let d = 0.0305;
     let mut p = without_muscles();
     p.law.reflex_delay = d;
