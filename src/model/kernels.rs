@@ -42,39 +42,53 @@
 // some of them are, to the last bit, π/2, π/4 or 2/π.
 #![allow(clippy::excessive_precision, clippy::approx_constant)]
 
+/// atan(c) in two parts (high, low), for the reduction points c = 0 (no
+/// reduction), 0.5, 1, 1.5 and ∞.
+const ATAN_HI: [f64; 5] = [
+    0.0,
+    4.63647609000806093515e-01,
+    7.85398163397448278999e-01,
+    9.82793723247329054082e-01,
+    1.57079632679489655800e+00,
+];
+const ATAN_LO: [f64; 5] = [
+    0.0,
+    2.26987774529616870924e-17,
+    3.06161699786838301793e-17,
+    1.39033110312309984516e-17,
+    6.12323399573676603587e-17,
+];
+/// musl's odd polynomial for atan on |t| < 7/16, in even and odd halves.
+const ATAN_POLY: [f64; 11] = [
+    3.33333333333329318027e-01,
+    -1.99999999998764832476e-01,
+    1.42857142725034663711e-01,
+    -1.11111104054623557880e-01,
+    9.09088713343650656196e-02,
+    -7.69187620504482999495e-02,
+    6.66107313738753120669e-02,
+    -5.83357013379057348645e-02,
+    4.97687799461593236017e-02,
+    -3.65315727442169155270e-02,
+    1.62858201153657823623e-02,
+];
+
+/// t (s1 + s2): the polynomial part of atan(t) − t for the reduced t.
+#[inline(always)]
+fn atan_series(t: f64) -> f64 {
+    const AT: [f64; 11] = ATAN_POLY;
+    let z = t * t;
+    let w = z * z;
+    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    t * (s1 + s2)
+}
+
 /// atan(x), musl's algorithm without branches: |x| is reduced to |t| < 7/16
 /// by atan(|x|) = atan(c) + atan((|x| − c)/(1 + c|x|)) for c = 0.5, 1, 1.5
 /// (or π/2 − atan(1/|x|) from 2.4375), then an odd polynomial.
 #[inline(always)]
 pub fn atan(x: f64) -> f64 {
-    // atan(c) in two parts, for c = 0 (no reduction), 0.5, 1, 1.5, ∞.
-    const HI: [f64; 5] = [
-        0.0,
-        4.63647609000806093515e-01,
-        7.85398163397448278999e-01,
-        9.82793723247329054082e-01,
-        1.57079632679489655800e+00,
-    ];
-    const LO: [f64; 5] = [
-        0.0,
-        2.26987774529616870924e-17,
-        3.06161699786838301793e-17,
-        1.39033110312309984516e-17,
-        6.12323399573676603587e-17,
-    ];
-    const AT: [f64; 11] = [
-        3.33333333333329318027e-01,
-        -1.99999999998764832476e-01,
-        1.42857142725034663711e-01,
-        -1.11111104054623557880e-01,
-        9.09088713343650656196e-02,
-        -7.69187620504482999495e-02,
-        6.66107313738753120669e-02,
-        -5.83357013379057348645e-02,
-        4.97687799461593236017e-02,
-        -3.65315727442169155270e-02,
-        1.62858201153657823623e-02,
-    ];
     let a = x.abs();
     // musl's interval boundaries (7/16, 11/16, 19/16, 39/16).
     let id = (a >= 0.4375) as usize
@@ -89,12 +103,8 @@ pub fn atan(x: f64) -> f64 {
     } else {
         (a - c) / (1.0 + c * a)
     };
-    let z = t * t;
-    let w = z * z;
-    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
     // For id = 0 this is −((t s − 0) − t) = t − t s, musl's small case.
-    let r = HI[id] - ((t * (s1 + s2) - LO[id]) - t);
+    let r = ATAN_HI[id] - ((atan_series(t) - ATAN_LO[id]) - t);
     r.copysign(x)
 }
 
@@ -103,19 +113,6 @@ pub fn atan(x: f64) -> f64 {
 /// results bit for bit).
 #[inline(always)]
 pub fn atan6(x: [f64; 6]) -> [f64; 6] {
-    const AT: [f64; 11] = [
-        3.33333333333329318027e-01,
-        -1.99999999998764832476e-01,
-        1.42857142725034663711e-01,
-        -1.11111104054623557880e-01,
-        9.09088713343650656196e-02,
-        -7.69187620504482999495e-02,
-        6.66107313738753120669e-02,
-        -5.83357013379057348645e-02,
-        4.97687799461593236017e-02,
-        -3.65315727442169155270e-02,
-        1.62858201153657823623e-02,
-    ];
     let mut out = [0.0; 6];
     for i in 0..6 {
         let a = x[i].abs();
@@ -130,35 +127,31 @@ pub fn atan6(x: [f64; 6]) -> [f64; 6] {
             0.0
         };
         let hi = if b4 {
-            1.57079632679489655800e+00
+            ATAN_HI[4]
         } else if b3 {
-            9.82793723247329054082e-01
+            ATAN_HI[3]
         } else if b2 {
-            7.85398163397448278999e-01
+            ATAN_HI[2]
         } else if b1 {
-            4.63647609000806093515e-01
+            ATAN_HI[1]
         } else {
             0.0
         };
         let lo = if b4 {
-            6.12323399573676603587e-17
+            ATAN_LO[4]
         } else if b3 {
-            1.39033110312309984516e-17
+            ATAN_LO[3]
         } else if b2 {
-            3.06161699786838301793e-17
+            ATAN_LO[2]
         } else if b1 {
-            2.26987774529616870924e-17
+            ATAN_LO[1]
         } else {
             0.0
         };
         let num = if b4 { -1.0 } else { a - c };
         let den = if b4 { a } else { 1.0 + c * a };
         let t = num / den;
-        let z = t * t;
-        let w = z * z;
-        let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-        let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-        let r = hi - ((t * (s1 + s2) - lo) - t);
+        let r = hi - ((atan_series(t) - lo) - t);
         out[i] = r.copysign(x[i]);
     }
     out
