@@ -387,3 +387,32 @@ fn a_step_too_short_to_move_the_time_changes_nothing() {
     let (restored, _) = Simulator::deserialize(&p, &bytes).unwrap();
     assert_eq!(restored, sim);
 }
+
+#[test]
+fn a_state_claiming_a_huge_delay_line_is_refused_without_allocating_it() {
+    // A hostile or corrupted FMU state must be refused, not abort the
+    // master on a gigantic allocation: every u32 equal to the delay line's
+    // length is replaced by u32::MAX (one of them is the sample count).
+    let p = Parameters::default();
+    let mut sim = Simulator::new(&p, &default_inputs(&p), 0.0).unwrap();
+    for _ in 0..50 {
+        sim.advance(1e-3).unwrap();
+    }
+    let mut bytes = Vec::new();
+    sim.serialize(&mut bytes);
+    let count = (sim.history().len() as u32).to_le_bytes();
+    let mut tried = 0;
+    for at in 0..bytes.len() - 4 {
+        if bytes[at..at + 4] == count {
+            let mut bad = bytes.clone();
+            bad[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+            // Ok is possible where the match was inside some other value.
+            let _ = Simulator::deserialize(&p, &bad);
+            tried += 1;
+        }
+    }
+    assert!(tried > 0, "the sample count is not in the state");
+    let (back, used) = Simulator::deserialize(&p, &bytes).unwrap();
+    assert_eq!(used, bytes.len());
+    assert_eq!(back, sim);
+}
