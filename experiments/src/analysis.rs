@@ -117,31 +117,15 @@ fn trajectory(rec: &Record, prefix: [&str; 6]) -> Result<Trajectory, String> {
 
 /// The hand (or, isometric, the hand force) trajectory of a run, exact derivatives.
 pub fn output_trajectory(cond: &Condition, rec: &Record) -> Result<Trajectory, String> {
-    if cond.kind == Kind::Isometric {
-        trajectory(
-            rec,
-            [
-                "hand.force.x",
-                "hand.force.y",
-                "hand.force_derivative.x",
-                "hand.force_derivative.y",
-                "hand.force_second_derivative.x",
-                "hand.force_second_derivative.y",
-            ],
-        )
+    // SAMPLE_OUTPUTS: the hand's position, velocity and acceleration, then
+    // the hand force and its two derivatives.
+    let (hand, force) = crate::run::SAMPLE_OUTPUTS.split_at(6);
+    let columns = if cond.kind == Kind::Isometric {
+        force
     } else {
-        trajectory(
-            rec,
-            [
-                "hand.x",
-                "hand.y",
-                "hand.velocity.x",
-                "hand.velocity.y",
-                "hand.acceleration.x",
-                "hand.acceleration.y",
-            ],
-        )
-    }
+        hand
+    };
+    trajectory(rec, columns.try_into().expect("six columns"))
 }
 
 /// The equilibrium path of a run (from the plan), exact derivatives.
