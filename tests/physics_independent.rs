@@ -1117,9 +1117,9 @@ fn run_with_a_jump(h: f64, uneven: bool) -> [f64; 2] {
 fn the_integration_stays_second_order_across_input_jumps_and_uneven_steps() {
     // After a jump of the inputs the previous derivative belongs to other
     // inputs: extrapolating it (AB2 across the jump) leaves an O(h) error
-    // and first order. A step much longer than the previous one makes the
-    // variable-step AB2 lose zero-stability; both restart with Heun. Steps
-    // 2, 1 ms against 0.25 ms as above (second order: ratio 4.2).
+    // and first order; a step more than twice the previous one restarts
+    // with Heun too (sim.rs, MAX_STEP_RATIO). Either way the order must stay
+    // second. Steps 2, 1 ms against 0.25 ms as above (ratio 4.2).
     let expected = (4.0 - 0.0625) / (1.0 - 0.0625);
     for uneven in [false, true] {
         let reference = run_with_a_jump(0.25e-3, uneven);
