@@ -104,6 +104,7 @@ pub struct Trig {
 }
 
 impl Trig {
+    #[inline(always)]
     pub fn new(q: [f64; 2]) -> Trig {
         let ([s1, s2], [c1, c2]) = kernels::sin_cos2(q);
         Trig {
@@ -259,6 +260,7 @@ impl MusclePaths {
         Some((q, qd))
     }
 
+    #[inline(always)]
     pub fn kinematics_with(&self, t: &Trig, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
         let mut k = MuscleKinematics::default();
         for i in 0..MUSCLE_COUNT {
@@ -279,6 +281,7 @@ pub fn muscle_kinematics(p: &Parameters, q: [f64; 2], qd: [f64; 2]) -> MuscleKin
 
 /// Joint accelerations from M q̈ + C q̇ = τ + Jᵀ F, with the trigonometry
 /// already worked out.
+#[inline(always)]
 pub fn joint_acceleration_with(
     p: &impl Limb,
     t: &Trig,
@@ -306,6 +309,7 @@ pub fn mass_matrix(p: &impl Limb, q2: f64) -> [[f64; 2]; 2] {
 }
 
 /// M(q) from cos q2.
+#[inline(always)]
 fn mass_matrix_with(p: &Segments, cos_q2: f64) -> [[f64; 2]; 2] {
     let (u, f) = (&p.upper_arm, &p.forearm);
     let (l1, r1, r2) = (u.length, u.com_distance, f.com_distance);
@@ -319,6 +323,7 @@ fn mass_matrix_with(p: &Segments, cos_q2: f64) -> [[f64; 2]; 2] {
 }
 
 /// Coriolis and centripetal torques C(q, q̇) q̇ from sin q2.
+#[inline(always)]
 fn velocity_torques_with(p: &Segments, sin_q2: f64, qd: [f64; 2]) -> [f64; 2] {
     let h = p.forearm.mass * p.upper_arm.length * p.forearm.com_distance * sin_q2;
     [-h * qd[1] * (2.0 * qd[0] + qd[1]), h * qd[0] * qd[0]]
@@ -332,6 +337,7 @@ pub fn kinetic_energy(p: &impl Limb, q: [f64; 2], qd: [f64; 2]) -> f64 {
 }
 
 /// Solves the 2×2 system a x = b.
+#[inline(always)]
 pub fn solve2(a: [[f64; 2]; 2], b: [f64; 2]) -> [f64; 2] {
     let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     [

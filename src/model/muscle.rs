@@ -5,7 +5,7 @@ use super::kernels;
 use super::params::{Muscle, MuscleLaw, MUSCLE_COUNT};
 
 /// Activation A = [l(t−d) − λ + μ l̇(t−d)]⁺ (m).
-#[inline]
+#[inline(always)]
 pub fn activation(law: &MuscleLaw, delayed_length: f64, delayed_velocity: f64, lambda: f64) -> f64 {
     (delayed_length - lambda + law.mu * delayed_velocity).max(0.0)
 }
@@ -17,7 +17,7 @@ pub fn steady_force(law: &MuscleLaw, m: &Muscle, activation: f64) -> f64 {
 }
 
 /// [`steady_force`] of the six muscles at once (one vectorized expm1).
-#[inline]
+#[inline(always)]
 pub fn steady_forces(
     law: &MuscleLaw,
     muscles: &[Muscle; MUSCLE_COUNT],
@@ -36,7 +36,7 @@ pub fn force_velocity(law: &MuscleLaw, velocity: f64) -> f64 {
 }
 
 /// [`force_velocity`] of the six muscles at once (one vectorized atan).
-#[inline]
+#[inline(always)]
 pub fn force_velocities(law: &MuscleLaw, velocity: &[f64; MUSCLE_COUNT]) -> [f64; MUSCLE_COUNT] {
     let [f1, f2, _, _] = law.force_velocity;
     kernels::atan6(velocity.map(|v| force_velocity_argument(law, v))).map(|a| f1 + f2 * a)
@@ -44,7 +44,7 @@ pub fn force_velocities(law: &MuscleLaw, velocity: &[f64; MUSCLE_COUNT]) -> [f64
 
 /// f3 + f4 l̇, the force–velocity law's argument of atan (written once for
 /// [`force_velocity`] and [`force_velocities`]).
-#[inline]
+#[inline(always)]
 fn force_velocity_argument(law: &MuscleLaw, velocity: f64) -> f64 {
     let [_, _, f3, f4] = law.force_velocity;
     f3 + f4 * velocity
@@ -60,7 +60,7 @@ pub fn force_velocity_slope(law: &MuscleLaw, velocity: f64) -> f64 {
 }
 
 /// Passive elastic force k (l − l_slack)⁺, slack at the reference posture.
-#[inline]
+#[inline(always)]
 pub fn passive_force(m: &Muscle, length: f64) -> f64 {
     m.passive_stiffness * (length - m.rest_length).max(0.0)
 }
@@ -74,7 +74,7 @@ pub fn total_force(law: &MuscleLaw, m: &Muscle, developed: f64, length: f64, vel
 
 /// [`total_force`] with the force–velocity factor `fv` already worked out
 /// (by [`force_velocities`], for the six muscles at once).
-#[inline]
+#[inline(always)]
 pub fn total_force_with(m: &Muscle, developed: f64, fv: f64, length: f64) -> f64 {
     (developed * fv + passive_force(m, length)).max(0.0)
 }

@@ -73,6 +73,22 @@ impl State {
         s
     }
 
+    /// self + a·d + b·e, rounded as `self.axpy(a, d).axpy(b, e)` (AB2's
+    /// combination without the intermediate state).
+    #[inline(always)]
+    fn ab2(&self, a: f64, d: &State, b: f64, e: &State) -> State {
+        let mut s = *self;
+        for j in 0..2 {
+            s.q[j] = (s.q[j] + a * d.q[j]) + b * e.q[j];
+            s.qd[j] = (s.qd[j] + a * d.qd[j]) + b * e.qd[j];
+        }
+        for i in 0..MUSCLE_COUNT {
+            s.force[i] = (s.force[i] + a * d.force[i]) + b * e.force[i];
+            s.force_rate[i] = (s.force_rate[i] + a * d.force_rate[i]) + b * e.force_rate[i];
+        }
+        s
+    }
+
     fn is_finite(&self) -> bool {
         // A sum is finite only if every term is (an iterator chain cost
         // ~200 instructions a step).
@@ -157,6 +173,52 @@ struct Previous {
     derivative: State,
     /// The inputs at its end (where its ramp arrived).
     end_inputs: Inputs,
+}
+
+/// The inputs over one `advance`: their values at its start `t0` and their
+/// rates (a struct, not a closure behind `dyn`, so that it inlines).
+#[derive(Clone, Copy)]
+struct Ramp {
+    t0: f64,
+    start: Inputs,
+    rates: InputRates,
+    /// `start` with every rate +0, `None` otherwise: then
+    /// start + 0·(t − t0) is start + 0 (t ≥ t0), which is `start` but for
+    /// a −0 turned +0, whatever t is.
+    held: Option<Inputs>,
+}
+
+impl Ramp {
+    fn new(t0: f64, start: Inputs, rates: InputRates) -> Ramp {
+        let zero = |r: &[f64]| r.iter().all(|r| r.to_bits() == 0);
+        let held = (zero(&rates.lambda) && zero(&rates.hand_force)).then(|| Inputs {
+            lambda: start.lambda.map(|x| x + 0.0),
+            hand_force: start.hand_force.map(|x| x + 0.0),
+        });
+        Ramp {
+            t0,
+            start,
+            rates,
+            held,
+        }
+    }
+
+    /// The inputs at `t` (≥ t0).
+    #[inline(always)]
+    fn at(&self, t: f64) -> Inputs {
+        if let Some(u) = self.held {
+            return u;
+        }
+        let mut u = self.start;
+        let e = t - self.t0;
+        for i in 0..MUSCLE_COUNT {
+            u.lambda[i] += self.rates.lambda[i] * e;
+        }
+        for j in 0..2 {
+            u.hand_force[j] += self.rates.hand_force[j] * e;
+        }
+        u
+    }
 }
 
 /// How large an error continuing AB2 across an input change may make in one
@@ -270,6 +332,14 @@ fn first_non_finite(what: &str, values: &[f64]) -> Result<(), String> {
 /// tolerance, and the rounding of the step's ends at that time.
 fn longest_internal_step(dt: f64, time: f64) -> f64 {
     dt * (1.0 + 1e-9) + 4.0 * f64::EPSILON * time.abs()
+}
+
+/// Whether the CPU runs [`Simulator::advance`]'s AVX2 and FMA build (std
+/// detects the features once and keeps the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn wide_vectors() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// Whether `a` and `b` agree up to rounding (the same quantity worked out
@@ -603,14 +673,28 @@ impl Simulator {
     #[inline]
     pub fn set_inputs(&mut self, inputs: &Inputs) {
         self.inputs = *inputs;
-        self.outputs.0.take();
+        self.forget_outputs();
     }
 
     /// Sets the input rates used over the next `advance` only.
     #[inline]
     pub fn set_input_rates(&mut self, rates: &InputRates) {
         self.rates = *rates;
-        self.outputs.0.take();
+        self.forget_outputs();
+    }
+
+    /// Drops the outputs worked out with the inputs (a fresh cell: `take()`
+    /// would move the 600-byte outputs out, a copy per Set).
+    #[inline]
+    fn forget_outputs(&mut self) {
+        self.outputs.0 = OnceCell::new();
+    }
+
+    /// Drops every output worked out (the state changed).
+    #[inline]
+    fn forget_all_outputs(&mut self) {
+        self.state_outputs.0 = OnceCell::new();
+        self.outputs.0 = OnceCell::new();
     }
 
     /// Total mechanical energy of the free arm (kinetic; the plane is
@@ -626,6 +710,37 @@ impl Simulator {
     /// On divergence the simulator keeps the last good sub-step (time, state,
     /// history and inputs consistent with it) and returns an error.
     pub fn advance(&mut self, h: f64) -> Result<(), SimError> {
+        #[cfg(target_arch = "x86_64")]
+        if wide_vectors() {
+            // SAFETY: the CPU has every feature `advance_wide` is built for.
+            return unsafe { self.advance_wide(h) };
+        }
+        self.advance_here(h)
+    }
+
+    /// [`Simulator::advance`] built for CPUs with AVX2 and FMA (x86-64-v3,
+    /// 2013 on): the same operations in the same order, so the same
+    /// results bit for bit, in a quarter fewer instructions (docs/
+    /// performance.md). The compiler never fuses a multiply and an add, so
+    /// FMA changes no rounding; it is enabled with AVX2 because the CPUs
+    /// that have one have the other.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn advance_wide(&mut self, h: f64) -> Result<(), SimError> {
+        self.advance_here(h)
+    }
+
+    /// [`Simulator::advance`] with the baseline instruction set of the
+    /// build, whatever the CPU has (for the test that both agree).
+    #[cfg(test)]
+    pub(crate) fn advance_baseline(&mut self, h: f64) -> Result<(), SimError> {
+        self.advance_here(h)
+    }
+
+    /// The body of [`Simulator::advance`], inlined into each build of it
+    /// with the functions of the inner loop.
+    #[inline(always)]
+    fn advance_here(&mut self, h: f64) -> Result<(), SimError> {
         if !(h > 0.0 && h.is_finite()) {
             return Ok(());
         }
@@ -633,19 +748,7 @@ impl Simulator {
         let n = super::stepping::substep_count(h, dt);
         let sub = h / n as f64;
         let t0 = self.time;
-        let start_inputs = self.inputs;
-        let rates = self.rates;
-        let inputs_at = |t: f64| {
-            let mut u = start_inputs;
-            let e = t - t0;
-            for i in 0..MUSCLE_COUNT {
-                u.lambda[i] += rates.lambda[i] * e;
-            }
-            for j in 0..2 {
-                u.hand_force[j] += rates.hand_force[j] * e;
-            }
-            u
-        };
+        let ramp = Ramp::new(t0, self.inputs, self.rates);
         let mut result = Ok(());
         for k in 0..n {
             let ta = t0 + k as f64 * sub;
@@ -661,9 +764,10 @@ impl Simulator {
                 // the delay line.
                 continue;
             }
-            match self.step(ta, step, &inputs_at) {
+            match self.step(ta, step, &ramp) {
                 Ok(next) => {
-                    self.here.0 = kinetics(&self.params, &self.paths, &next);
+                    // Worked out in place (a returned value was copied in).
+                    kinetics_into(&mut self.here.0, &self.params, &self.paths, &next);
                     // A finite state whose muscle kinematics, forces or
                     // torques are not (an overflow) diverged as well: the
                     // outputs report them.
@@ -673,7 +777,7 @@ impl Simulator {
                     }
                     self.state = next;
                     self.time = tb;
-                    self.inputs = inputs_at(tb);
+                    self.inputs = ramp.at(tb);
                     self.record_history();
                 }
                 Err(what) => {
@@ -687,8 +791,7 @@ impl Simulator {
             }
         }
         self.rates = InputRates::default();
-        self.state_outputs.0.take();
-        self.outputs.0.take();
+        self.forget_all_outputs();
         result
     }
 
@@ -699,7 +802,7 @@ impl Simulator {
     #[inline(never)]
     fn kinetics_diverged(&mut self, ta: f64, tb: f64) -> SimError {
         let what = format!("{} is not finite", self.here.0.non_finite());
-        self.here.0 = kinetics(&self.params, &self.paths, &self.state);
+        kinetics_into(&mut self.here.0, &self.params, &self.paths, &self.state);
         self.previous = None;
         SimError::Diverged {
             time: tb,
@@ -712,25 +815,29 @@ impl Simulator {
     /// without a usable previous step). On success it keeps the drive at the
     /// step's end if it was worked out, for the outputs and the next step
     /// (returning it made the result a 300-byte copy).
-    fn step(&mut self, t: f64, h: f64, inputs_at: &dyn Fn(f64) -> Inputs) -> Result<State, String> {
+    #[inline(always)]
+    fn step(&mut self, t: f64, h: f64, ramp: &Ramp) -> Result<State, String> {
         let te = t + h;
-        let u0 = inputs_at(t);
+        let u0 = ramp.at(t);
         // With a delay the drive does not depend on the state, so it is
         // worked out once per time (often kept from the outputs read at t).
-        let d0 = self.kept_drive(t, &u0);
-        // Without a delay the drive follows from the state's own kinematics:
-        // worked out here once, for the derivative and the jump criterion.
-        let drive0 = match d0 {
+        // Without a delay it follows from the state's own kinematics: worked
+        // out here once, for the derivative and the jump criterion.
+        let drive0 = match self.kept_drive_mut(t, &u0) {
             Some(d) => d,
-            None => self.stage_drive(&self.here.0, None, &u0),
+            None => self.drive(
+                &self.here.0.kin.length,
+                &self.here.0.kin.velocity,
+                &u0.lambda,
+            ),
         };
-        let s = &self.state;
-        let f0 = self.derivative(s, &self.here.0, Some(&drive0), &u0);
+        let f0 = self.derivative_with(&self.state, &self.here.0, &drive0, &u0);
         let previous = self
             .previous
             .as_ref()
             .filter(|p| h <= MAX_STEP_RATIO * p.step);
         let rebased;
+        let mut drive_end = None;
         let previous = match previous {
             Some(p) if same_up_to_rounding(&p.end_inputs, &u0) => Some((p.step, &p.derivative)),
             Some(p) => {
@@ -739,29 +846,17 @@ impl Simulator {
             }
             None => None,
         };
-        let (next, drive_end) = match previous {
+        let next = match previous {
             Some((previous_step, previous_derivative)) => {
                 let w = h / previous_step;
-                let next = s
-                    .axpy(h * (1.0 + 0.5 * w), &f0)
-                    .axpy(-h * (0.5 * w), previous_derivative);
-                (next, None)
+                self.state.ab2(
+                    h * (1.0 + 0.5 * w),
+                    &f0,
+                    -h * (0.5 * w),
+                    previous_derivative,
+                )
             }
-            None => {
-                self.heun_steps.0 += 1;
-                let ue = inputs_at(te);
-                let de = self.delayed_drive(te, &ue);
-                let y = s.axpy(h, &f0);
-                let k = kinetics(&self.params, &self.paths, &y);
-                let f1 = self.derivative(&y, &k, de.as_ref(), &ue);
-                let next = s.axpy(0.5 * h, &f0).axpy(0.5 * h, &f1);
-                let drive_end = de.map(|drive| DriveAt {
-                    time: te,
-                    lambda: ue.lambda,
-                    drive,
-                });
-                (next, drive_end)
-            }
+            None => self.heun_end(h, te, ramp, &f0, &mut drive_end),
         };
         if !next.is_finite() {
             return Err("the state became non-finite".into());
@@ -772,15 +867,53 @@ impl Simulator {
                 "joint speed {speed:.3e} rad/s exceeds {DIVERGENCE_SPEED:e} rad/s"
             ));
         }
-        self.previous = Some(Previous {
-            step: h,
-            derivative: f0,
-            end_inputs: inputs_at(te),
-        });
+        let end_inputs = ramp.at(te);
+        // In place: a new `Some(Previous)` was a 230-byte copy per step.
+        match &mut self.previous {
+            Some(p) => {
+                p.step = h;
+                p.derivative = f0;
+                p.end_inputs = end_inputs;
+            }
+            None => {
+                self.previous = Some(Previous {
+                    step: h,
+                    derivative: f0,
+                    end_inputs,
+                })
+            }
+        }
         if let Some(d) = drive_end {
             self.drive.0.set(Some(d));
         }
         Ok(next)
+    }
+
+    /// The end of a Heun step of length `h` from the state, whose
+    /// derivative is `f0`, to `te`; the drive at its end (when delayed) goes
+    /// to `drive_end`, to be kept for the next step if the step succeeds.
+    #[inline(never)]
+    fn heun_end(
+        &mut self,
+        h: f64,
+        te: f64,
+        ramp: &Ramp,
+        f0: &State,
+        drive_end: &mut Option<DriveAt>,
+    ) -> State {
+        self.heun_steps.0 += 1;
+        let s = &self.state;
+        let ue = ramp.at(te);
+        let de = self.delayed_drive(te, &ue);
+        let y = s.axpy(h, f0);
+        let k = kinetics(&self.params, &self.paths, &y);
+        let f1 = self.derivative(&y, &k, de.as_ref(), &ue);
+        *drive_end = de.map(|drive| DriveAt {
+            time: te,
+            lambda: ue.lambda,
+            drive,
+        });
+        s.axpy(0.5 * h, f0).axpy(0.5 * h, &f1)
     }
 
     /// The previous step's derivative re-based onto the inputs `u` of a
@@ -821,7 +954,7 @@ impl Simulator {
     /// against the allowance. No extra evaluation: a few operations per
     /// muscle, and none when the inputs are the previous ramp's end up to
     /// rounding (inputs held, or ramped as the master's plan).
-    #[inline(never)]
+    #[inline(always)]
     fn rebased(&self, previous: &Previous, u: &Inputs, drive: &Drive, h: f64) -> Option<State> {
         let end = &previous.end_inputs;
         let p = &self.params;
@@ -883,6 +1016,24 @@ impl Simulator {
     /// [`Simulator::delayed_drive`], taken from the one kept if it was worked
     /// out for the same time and λ set (the same bits: the result is the
     /// same).
+    /// [`Simulator::kept_drive`] for the integrator, which owns the cell
+    /// (no copy of the kept drive out of it to compare).
+    #[inline(always)]
+    fn kept_drive_mut(&mut self, t: f64, u: &Inputs) -> Option<Drive> {
+        if let Some(k) = self.drive.0.get_mut() {
+            if k.time == t && k.lambda == u.lambda {
+                return Some(k.drive);
+            }
+        }
+        let d = self.delayed_drive(t, u)?;
+        *self.drive.0.get_mut() = Some(DriveAt {
+            time: t,
+            lambda: u.lambda,
+            drive: d,
+        });
+        Some(d)
+    }
+
     fn kept_drive(&self, t: f64, u: &Inputs) -> Option<Drive> {
         if let Some(k) = self.drive.0.get() {
             if k.time == t && k.lambda == u.lambda {
@@ -900,11 +1051,13 @@ impl Simulator {
 
     /// Activation and steady-state force from the delayed feedback at `t`, or
     /// `None` when the feedback is current (d = 0).
+    #[inline(always)]
     fn delayed_drive(&self, t: f64, u: &Inputs) -> Option<Drive> {
         self.delayed(t)
             .map(|d| self.drive(&d.length, &d.velocity, &u.lambda))
     }
 
+    #[inline(always)]
     fn drive(
         &self,
         length: &[f64; MUSCLE_COUNT],
@@ -927,6 +1080,7 @@ impl Simulator {
     /// uses the stored velocities, so both are smooth and consistent). `None`
     /// when `t − d` lies after the last sample: then the current values are
     /// used (exact for d = 0).
+    #[inline(always)]
     fn delayed(&self, t: f64) -> Option<Delayed> {
         let s = t - self.params.law.reflex_delay;
         let last = self.history.back()?;
@@ -986,6 +1140,7 @@ impl Simulator {
         Some(out)
     }
 
+    #[inline(always)]
     fn record_history(&mut self) {
         let kin = &self.here.0.kin;
         self.history.push_back(Sample {
@@ -1011,8 +1166,14 @@ impl Simulator {
 
     /// The state's derivative from its kinetics and the drive.
     fn derivative(&self, s: &State, k: &Kinetics, drive: Option<&Drive>, u: &Inputs) -> State {
-        let p = &self.params;
         let drive = self.stage_drive(k, drive, u);
+        self.derivative_with(s, k, &drive, u)
+    }
+
+    /// [`Simulator::derivative`] with the stage's drive worked out.
+    #[inline(always)]
+    fn derivative_with(&self, s: &State, k: &Kinetics, drive: &Drive, u: &Inputs) -> State {
+        let p = &self.params;
         let tau_f = p.law.force_time_constant;
         let mut d = State::default();
         for i in 0..MUSCLE_COUNT {
@@ -1100,21 +1261,29 @@ impl Simulator {
 
 /// The kinetics of state `s`.
 fn kinetics(p: &Parameters, paths: &MusclePaths, s: &State) -> Kinetics {
-    let trig = Trig::new(s.q);
-    let kin = paths.kinematics_with(&trig, s.q, s.qd);
-    let mut muscle_force = [0.0; MUSCLE_COUNT];
-    let mut torque = [0.0; 2];
-    let fv = force_velocities(&p.law, &kin.velocity);
+    let mut k = Kinetics {
+        trig: Trig::new(s.q),
+        kin: MuscleKinematics::default(),
+        muscle_force: [0.0; MUSCLE_COUNT],
+        torque: [0.0; 2],
+    };
+    kinetics_into(&mut k, p, paths, s);
+    k
+}
+
+/// [`kinetics`] written into `k` (for the integrator's own, kept in the
+/// simulator: a returned value was copied in).
+#[inline(always)]
+fn kinetics_into(k: &mut Kinetics, p: &Parameters, paths: &MusclePaths, s: &State) {
+    k.trig = Trig::new(s.q);
+    k.kin = paths.kinematics_with(&k.trig, s.q, s.qd);
+    let fv = force_velocities(&p.law, &k.kin.velocity);
+    k.torque = [0.0; 2];
     for (i, m) in p.muscles.iter().enumerate() {
-        muscle_force[i] = total_force_with(m, s.force[i], fv[i], kin.length[i]);
-        torque[0] += kin.moment_arm[i][0] * muscle_force[i];
-        torque[1] += kin.moment_arm[i][1] * muscle_force[i];
-    }
-    Kinetics {
-        trig,
-        kin,
-        muscle_force,
-        torque,
+        let f = total_force_with(m, s.force[i], fv[i], k.kin.length[i]);
+        k.muscle_force[i] = f;
+        k.torque[0] += k.kin.moment_arm[i][0] * f;
+        k.torque[1] += k.kin.moment_arm[i][1] * f;
     }
 }
 
@@ -1529,5 +1698,85 @@ impl Simulator {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A workload that meets every path of the step: ramps (AB2 continuing),
+    /// piecewise-constant λ (re-based), λ steps of 1 mm and 2 cm (Heun
+    /// restarts), a hand force, communication steps of several internal
+    /// steps and of a fraction of one.
+    fn drive_both(p: &Parameters) {
+        let q = p.initial_angles;
+        let u = Inputs {
+            lambda: statics::equilibrium_lambda(p, q)
+                .unwrap_or_else(|_| statics::cocontraction_lambda(p, q, p.cocontraction)),
+            hand_force: [0.0; 2],
+        };
+        let mut wide = Simulator::new(p, &u, 0.0).unwrap();
+        let mut baseline = wide.clone();
+        let mut t = 0.0;
+        for k in 0..1500 {
+            let h = match k % 7 {
+                3 => 0.0035,
+                5 => 0.0004,
+                _ => 0.001,
+            };
+            let mut u = *wide.inputs();
+            let mut rates = InputRates::default();
+            let phase = 2.0 * std::f64::consts::PI * 0.8 * t;
+            match k / 300 {
+                0 => rates.lambda = std::array::from_fn(|i| 0.01 * (phase + i as f64).cos()),
+                1 => u.lambda[k % MUSCLE_COUNT] += 2e-5 * phase.sin(),
+                2 if k % 50 == 0 => u.lambda[k % MUSCLE_COUNT] -= 1e-3,
+                3 if k % 100 == 0 => u.lambda[(k / 100) % MUSCLE_COUNT] += 0.02,
+                _ => u.hand_force = [2.0 * phase.sin(), -1.0],
+            }
+            for sim in [&mut wide, &mut baseline] {
+                sim.set_inputs(&u);
+                sim.set_input_rates(&rates);
+            }
+            let a = wide.advance(h);
+            let b = baseline.advance_baseline(h);
+            assert_eq!(a, b, "step {k}");
+            assert!(wide == baseline, "step {k}: the two builds differ");
+            let (sw, sb) = (wide.state(), baseline.state());
+            let bits = |s: &State| {
+                let mut v: Vec<u64> = s.q.iter().chain(&s.qd).map(|x| x.to_bits()).collect();
+                v.extend(s.force.iter().chain(&s.force_rate).map(|x| x.to_bits()));
+                v
+            };
+            assert_eq!(bits(sw), bits(sb), "step {k}: states differ in their bits");
+            assert_eq!(
+                wide.full_outputs().hand.map(f64::to_bits),
+                baseline.full_outputs().hand.map(f64::to_bits)
+            );
+            t = wide.time();
+        }
+        assert!(
+            wide.heun_steps() > 3,
+            "the workload restarted the integration"
+        );
+    }
+
+    /// `advance` takes the AVX2 and FMA build on CPUs that have them; it must
+    /// agree with the baseline build bit for bit.
+    #[test]
+    fn both_builds_of_advance_agree_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        eprintln!(
+            "this CPU {} the AVX2 and FMA build",
+            if wide_vectors() { "runs" } else { "lacks" }
+        );
+        let mut p = Parameters::default();
+        drive_both(&p);
+        p.law.reflex_delay = 0.0;
+        drive_both(&p);
+        let mut p = Parameters::default();
+        p.isometric.enabled = true;
+        drive_both(&p);
     }
 }
