@@ -211,6 +211,63 @@ pub struct MusclePaths {
     paths: [[PathConstants; 2]; MUSCLE_COUNT],
     /// l(q) = offset + Σ_j path_j(q_j).
     offset: [f64; MUSCLE_COUNT],
+    /// The paths again, by joint, in one form for every kind of path.
+    lanes: [JointLanes; 2],
+}
+
+/// The six muscles' paths at one joint as one formula, so that the
+/// integrator's kinematics is a loop without branches the compiler
+/// vectorizes: path(q) = radius q + straight √(sum_sq − two_ab cos φ), with
+/// dl/dq = radius − ab sin φ / √(…), φ = origin_angle − q. A pulley has
+/// straight = 0, ab = 0 and sum_sq = 1 (so the root is 1 and its terms are
+/// ±0); a straight path has radius = 0 and straight = 1; no path, all zero
+/// but sum_sq = 1. Each length and slope is the one of
+/// [`PathConstants::length`] plus an exact zero: the same value (a −0 can
+/// come out +0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct JointLanes {
+    radius: [f64; MUSCLE_COUNT],
+    straight: [f64; MUSCLE_COUNT],
+    sum_sq: [f64; MUSCLE_COUNT],
+    two_ab: [f64; MUSCLE_COUNT],
+    ab: [f64; MUSCLE_COUNT],
+    sin_origin: [f64; MUSCLE_COUNT],
+    cos_origin: [f64; MUSCLE_COUNT],
+}
+
+impl JointLanes {
+    fn new(paths: &[[PathConstants; 2]; MUSCLE_COUNT], j: usize) -> JointLanes {
+        let mut w = JointLanes {
+            radius: [0.0; MUSCLE_COUNT],
+            straight: [0.0; MUSCLE_COUNT],
+            sum_sq: [1.0; MUSCLE_COUNT],
+            two_ab: [0.0; MUSCLE_COUNT],
+            ab: [0.0; MUSCLE_COUNT],
+            sin_origin: [0.0; MUSCLE_COUNT],
+            cos_origin: [0.0; MUSCLE_COUNT],
+        };
+        for (i, path) in paths.iter().enumerate() {
+            match path[j] {
+                PathConstants::None => {}
+                PathConstants::Pulley { radius } => w.radius[i] = radius,
+                PathConstants::Straight {
+                    sum_sq,
+                    two_ab,
+                    ab,
+                    sin_origin,
+                    cos_origin,
+                } => {
+                    w.straight[i] = 1.0;
+                    w.sum_sq[i] = sum_sq;
+                    w.two_ab[i] = two_ab;
+                    w.ab[i] = ab;
+                    w.sin_origin[i] = sin_origin;
+                    w.cos_origin[i] = cos_origin;
+                }
+            }
+        }
+        w
+    }
 }
 
 impl MusclePaths {
@@ -226,7 +283,14 @@ impl MusclePaths {
                 offset[i] -= paths[i][j].length(r, reference.sin[j], reference.cos[j]).0;
             }
         }
-        MusclePaths { paths, offset }
+        MusclePaths {
+            paths,
+            offset,
+            lanes: [
+                JointLanes::new(&paths, SHOULDER),
+                JointLanes::new(&paths, ELBOW),
+            ],
+        }
     }
 
     pub fn kinematics(&self, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
@@ -262,6 +326,34 @@ impl MusclePaths {
 
     #[inline(always)]
     pub fn kinematics_with(&self, t: &Trig, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
+        let mut part = [[0.0; MUSCLE_COUNT]; 2];
+        let mut slope = [[0.0; MUSCLE_COUNT]; 2];
+        for j in [SHOULDER, ELBOW] {
+            let w = &self.lanes[j];
+            let (sin_q, cos_q) = (t.sin[j], t.cos[j]);
+            for i in 0..MUSCLE_COUNT {
+                // As in PathConstants::length.
+                let sin_phi = w.sin_origin[i] * cos_q - w.cos_origin[i] * sin_q;
+                let cos_phi = w.cos_origin[i] * cos_q + w.sin_origin[i] * sin_q;
+                let l = (w.sum_sq[i] - w.two_ab[i] * cos_phi).sqrt();
+                part[j][i] = w.radius[i] * q[j] + w.straight[i] * l;
+                slope[j][i] = w.radius[i] + -w.ab[i] * sin_phi / l;
+            }
+        }
+        let mut k = MuscleKinematics::default();
+        for i in 0..MUSCLE_COUNT {
+            let (ds, de) = (slope[SHOULDER][i], slope[ELBOW][i]);
+            k.length[i] = self.offset[i] + part[SHOULDER][i] + part[ELBOW][i];
+            k.moment_arm[i] = [-ds, -de];
+            k.velocity[i] = ds * qd[SHOULDER] + de * qd[ELBOW];
+        }
+        k
+    }
+
+    /// [`MusclePaths::kinematics_with`] path by path, as it was written
+    /// before the lanes (for the test that both agree).
+    #[cfg(test)]
+    fn kinematics_by_path(&self, t: &Trig, q: [f64; 2], qd: [f64; 2]) -> MuscleKinematics {
         let mut k = MuscleKinematics::default();
         for i in 0..MUSCLE_COUNT {
             let (ls, ds) =
@@ -374,5 +466,55 @@ pub fn hand_kinematics_with(p: &Parameters, t: &Trig, qd: [f64; 2]) -> HandKinem
             -l1 * c1 * w1 * w1 - l2 * c12 * w12 * w12,
             -l1 * s1 * w1 * w1 - l2 * s12 * w12 * w12,
         ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::JointPath;
+
+    /// The lanes give every muscle's length, velocity and moment arms equal
+    /// to the path-by-path formulas, for every kind of path at each joint,
+    /// over postures across and beyond the joints' range.
+    #[test]
+    fn lanes_agree_with_the_paths() {
+        let straight = JointPath::Straight {
+            origin: 0.23,
+            insertion: 0.05,
+            origin_angle: 2.0,
+        };
+        let kinds = [
+            JointPath::None,
+            JointPath::Pulley { radius: 0.03 },
+            straight,
+        ];
+        let mut p = Parameters::default();
+        let mut checked = 0;
+        for (n, (s, e)) in kinds
+            .iter()
+            .flat_map(|s| kinds.iter().map(move |e| (*s, *e)))
+            .enumerate()
+        {
+            p.muscles[n % MUSCLE_COUNT].path = [s, e];
+            for paths in [
+                MusclePaths::new(&p),
+                MusclePaths::new(&Parameters::default()),
+            ] {
+                for k in 0..200 {
+                    let x = k as f64;
+                    let q = [-1.5 + 0.0217 * x, -0.3 + 0.0191 * x];
+                    let qd = [3.0 * (0.37 * x).sin(), -2.0 * (0.23 * x).cos()];
+                    let t = Trig::new(q);
+                    let (a, b) = (
+                        paths.kinematics_with(&t, q, qd),
+                        paths.kinematics_by_path(&t, q, qd),
+                    );
+                    assert_eq!(a, b, "q = {q:?}, paths {:?}", p.muscles.map(|m| m.path));
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 9 * 2 * 200);
     }
 }

@@ -715,7 +715,7 @@ impl Simulator {
             // SAFETY: the CPU has every feature `advance_wide` is built for.
             return unsafe { self.advance_wide(h) };
         }
-        self.advance_here(h)
+        self.advance_here::<false>(h)
     }
 
     /// [`Simulator::advance`] built for CPUs with AVX2 and FMA (x86-64-v3,
@@ -727,20 +727,20 @@ impl Simulator {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn advance_wide(&mut self, h: f64) -> Result<(), SimError> {
-        self.advance_here(h)
+        self.advance_here::<true>(h)
     }
 
     /// [`Simulator::advance`] with the baseline instruction set of the
     /// build, whatever the CPU has (for the test that both agree).
     #[cfg(test)]
     pub(crate) fn advance_baseline(&mut self, h: f64) -> Result<(), SimError> {
-        self.advance_here(h)
+        self.advance_here::<false>(h)
     }
 
     /// The body of [`Simulator::advance`], inlined into each build of it
-    /// with the functions of the inner loop.
+    /// with the functions of the inner loop (`WIDE`: the AVX2 and FMA one).
     #[inline(always)]
-    fn advance_here(&mut self, h: f64) -> Result<(), SimError> {
+    fn advance_here<const WIDE: bool>(&mut self, h: f64) -> Result<(), SimError> {
         if !(h > 0.0 && h.is_finite()) {
             return Ok(());
         }
@@ -764,7 +764,7 @@ impl Simulator {
                 // the delay line.
                 continue;
             }
-            match self.step(ta, step, &ramp) {
+            match self.step::<WIDE>(ta, step, &ramp) {
                 Ok(next) => {
                     // Worked out in place (a returned value was copied in).
                     kinetics_into(&mut self.here.0, &self.params, &self.paths, &next);
@@ -816,7 +816,7 @@ impl Simulator {
     /// step's end if it was worked out, for the outputs and the next step
     /// (returning it made the result a 300-byte copy).
     #[inline(always)]
-    fn step(&mut self, t: f64, h: f64, ramp: &Ramp) -> Result<State, String> {
+    fn step<const WIDE: bool>(&mut self, t: f64, h: f64, ramp: &Ramp) -> Result<State, String> {
         let te = t + h;
         let u0 = ramp.at(t);
         // With a delay the drive does not depend on the state, so it is
@@ -841,7 +841,7 @@ impl Simulator {
         let previous = match previous {
             Some(p) if same_up_to_rounding(&p.end_inputs, &u0) => Some((p.step, &p.derivative)),
             Some(p) => {
-                rebased = self.rebased(p, &u0, &drive0, h);
+                rebased = self.rebased::<WIDE>(p, &u0, &drive0, h);
                 rebased.as_ref().map(|d| (p.step, d))
             }
             None => None,
@@ -954,8 +954,58 @@ impl Simulator {
     /// against the allowance. No extra evaluation: a few operations per
     /// muscle, and none when the inputs are the previous ramp's end up to
     /// rounding (inputs held, or ramped as the master's plan).
+    ///
+    /// Out of line (inlined, it made the steps that do not need it slower),
+    /// in the build of the caller (`WIDE`).
     #[inline(always)]
-    fn rebased(&self, previous: &Previous, u: &Inputs, drive: &Drive, h: f64) -> Option<State> {
+    fn rebased<const WIDE: bool>(
+        &self,
+        previous: &Previous,
+        u: &Inputs,
+        drive: &Drive,
+        h: f64,
+    ) -> Option<State> {
+        #[cfg(target_arch = "x86_64")]
+        if WIDE {
+            // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
+            // only on CPUs that have them.
+            return unsafe { self.rebased_wide(previous, u, drive, h) };
+        }
+        self.rebased_baseline(previous, u, drive, h)
+    }
+
+    #[inline(never)]
+    fn rebased_baseline(
+        &self,
+        previous: &Previous,
+        u: &Inputs,
+        drive: &Drive,
+        h: f64,
+    ) -> Option<State> {
+        self.rebased_here(previous, u, drive, h)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    unsafe fn rebased_wide(
+        &self,
+        previous: &Previous,
+        u: &Inputs,
+        drive: &Drive,
+        h: f64,
+    ) -> Option<State> {
+        self.rebased_here(previous, u, drive, h)
+    }
+
+    #[inline(always)]
+    fn rebased_here(
+        &self,
+        previous: &Previous,
+        u: &Inputs,
+        drive: &Drive,
+        h: f64,
+    ) -> Option<State> {
         let end = &previous.end_inputs;
         let p = &self.params;
         let law = &p.law;
@@ -964,33 +1014,40 @@ impl Simulator {
         let tau2 = law.force_time_constant * law.force_time_constant;
         let [f1, f2, _, _] = law.force_velocity;
         let largest_force_velocity = f1.abs() + f2.abs() * std::f64::consts::FRAC_PI_2;
-        let mut torque = 0.0;
+        // Without branches, so that the six muscles vectorize (the torque
+        // is summed after, in order): a muscle whose λ did not change adds
+        // exact zeros (its slope times 0, and a missed force of 0).
+        let mut contribution = [0.0; MUSCLE_COUNT];
+        let mut beyond_linear = false;
         for i in 0..MUSCLE_COUNT {
             let delta = u.lambda[i] - end.lambda[i];
-            if delta == 0.0 {
-                continue;
-            }
             let x = law.c * delta.abs();
-            if x > LARGEST_LINEARIZED_CHANGE {
-                return None;
-            }
+            beyond_linear |= x > LARGEST_LINEARIZED_CHANGE;
             let rho = p.muscles[i].rho;
             let (a, target) = (drive.activation[i], drive.target[i]);
-            let missed = if a > 0.0 {
-                let slope = law.c * (target + rho);
-                d.force_rate[i] -= slope * delta / tau2;
+            let active = a > 0.0;
+            let slope = law.c * (target + rho);
+            d.force_rate[i] -= if active { slope * delta / tau2 } else { 0.0 };
+            let kept_on = (target + rho) * x * x * (0.5 + 0.2183 * x);
+            let switched_off = slope * delta.abs();
+            let switched_on = rho * x * (1.0 + 0.7183 * x);
+            let missed = if active {
                 if a + delta >= 0.0 {
-                    (target + rho) * x * x * (0.5 + 0.2183 * x)
+                    kept_on
                 } else {
-                    slope * delta.abs()
+                    switched_off
                 }
             } else if delta > 0.0 {
-                rho * x * (1.0 + 0.7183 * x)
+                switched_on
             } else {
                 0.0
             };
             let r = k.kin.moment_arm[i];
-            torque += (r[0].abs() + r[1].abs()) * largest_force_velocity * missed;
+            contribution[i] = (r[0].abs() + r[1].abs()) * largest_force_velocity * missed;
+        }
+        let torque = contribution.iter().fold(0.0, |sum, c| sum + c);
+        if beyond_linear {
+            return None;
         }
         let force_change = [
             u.hand_force[0] - end.hand_force[0],
