@@ -1019,7 +1019,7 @@ impl Simulator {
         // exact zeros (its slope times 0, and a missed force of 0).
         let mut contribution = [0.0; MUSCLE_COUNT];
         let mut beyond_linear = false;
-        for i in 0..MUSCLE_COUNT {
+        for (i, contribution) in contribution.iter_mut().enumerate() {
             let delta = u.lambda[i] - end.lambda[i];
             let x = law.c * delta.abs();
             beyond_linear |= x > LARGEST_LINEARIZED_CHANGE;
@@ -1043,7 +1043,7 @@ impl Simulator {
                 0.0
             };
             let r = k.kin.moment_arm[i];
-            contribution[i] = (r[0].abs() + r[1].abs()) * largest_force_velocity * missed;
+            *contribution = (r[0].abs() + r[1].abs()) * largest_force_velocity * missed;
         }
         let torque = contribution.iter().fold(0.0, |sum, c| sum + c);
         if beyond_linear {
