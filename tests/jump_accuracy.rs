@@ -10,10 +10,11 @@
 //! at 0.5 Hz is 1.1e-4 m off and the hand force 3.4e-4 m: these tests
 //! fail (docs/performance.md).
 
+mod common;
 mod jump_support;
 
 use jump_support::*;
-use lambda_arm::model::Parameters;
+use lambda_arm::model::{Inputs, Parameters, Simulator, MUSCLE_COUNT};
 
 /// Issue 9's and issue 16's bound on the hand (m).
 const HAND_BOUND: f64 = 1e-4;
@@ -116,4 +117,60 @@ fn a_piecewise_constant_hand_force_stays_within_a_tenth_of_a_millimetre() {
         // The force enters linearly: re-based exactly, AB2 goes on.
         assert_eq!(a.heun_steps(), 1, "hand force at {hz} Hz");
     }
+}
+
+/// The plan of a fast ellipse (0.8 rev/s) sent piecewise constant, without
+/// its rates, as a controller that adds feedback to a plan sends it: every
+/// step moves the λ of muscles that are off (below their threshold) as
+/// well as of those that are on, by up to about 0.1 mm. The jump criterion
+/// may continue AB2 across the changes of the muscles that stayed off
+/// (their excitation tells), so the integration restarts only where a
+/// muscle switches on or off with a λ change too large to extrapolate
+/// across: 3 times in 3 s, where a bound that took every raised λ of an
+/// off muscle for one that may have been on restarted 388 times. The hand
+/// stays within the bound either way (1.6e-6 m and 1.4e-6 m).
+#[test]
+fn a_plan_sent_without_rates_continues_across_muscles_that_stay_off() {
+    let run = |p: &Parameters| {
+        let (params, command) = common::ellipse_setup(p, 0.8);
+        let (lambda, _) = command.at(0.0);
+        let u = Inputs {
+            lambda,
+            hand_force: [0.0; 2],
+        };
+        let mut sim = Simulator::new(&params, &u, 0.0).unwrap();
+        let mut hand = vec![sim.state_outputs().hand];
+        let mut off_moved = 0;
+        for k in 0..3000 {
+            let (lambda, _) = command.at(k as f64 * H);
+            let before = *sim.inputs();
+            let excitation = sim.full_outputs().muscle_activation;
+            off_moved += (0..MUSCLE_COUNT)
+                .filter(|&i| excitation[i] == 0.0 && lambda[i] > before.lambda[i])
+                .count();
+            sim.set_inputs(&Inputs {
+                lambda,
+                hand_force: [0.0; 2],
+            });
+            sim.advance(H).expect("step");
+            hand.push(sim.state_outputs().hand);
+        }
+        (hand, sim.heun_steps(), off_moved)
+    };
+    let (p, fine) = coarse_and_fine();
+    let (coarse, heun, off_moved) = run(&p);
+    let (reference, _, _) = run(&fine);
+    let err = max_distance(&coarse, &reference);
+    let moved = excursion(&reference);
+    println!(
+        "plan without rates: hand moved {moved:.3e} m, differs by {err:.3e} m, {heun} Heun steps, \
+         {off_moved} λ raised on muscles that were off"
+    );
+    assert!(moved > 0.1, "the hand moved only {moved} m");
+    assert!(
+        off_moved > 500,
+        "the workload raised λ of off muscles {off_moved} times"
+    );
+    assert!(err < HAND_BOUND, "plan without rates: {err} m");
+    assert!(heun <= 10, "plan without rates: {heun} Heun steps");
 }

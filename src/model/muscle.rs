@@ -7,7 +7,14 @@ use super::params::{Muscle, MuscleLaw, MUSCLE_COUNT};
 /// Activation A = [l(t−d) − λ + μ l̇(t−d)]⁺ (m).
 #[inline(always)]
 pub fn activation(law: &MuscleLaw, delayed_length: f64, delayed_velocity: f64, lambda: f64) -> f64 {
-    (delayed_length - lambda + law.mu * delayed_velocity).max(0.0)
+    excitation(law, delayed_length, delayed_velocity, lambda).max(0.0)
+}
+
+/// l(t−d) − λ + μ l̇(t−d) (m): the activation before it is cut at zero,
+/// which tells how far an inactive muscle is from its threshold.
+#[inline(always)]
+pub fn excitation(law: &MuscleLaw, delayed_length: f64, delayed_velocity: f64, lambda: f64) -> f64 {
+    delayed_length - lambda + law.mu * delayed_velocity
 }
 
 /// Steady-state active force M̃ = ρ (exp(c A) − 1) (N).

@@ -26,7 +26,8 @@ use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
 use super::muscle::{
-    activation, force_velocities, force_velocity, steady_force, steady_forces, total_force_with,
+    activation, excitation, force_velocities, force_velocity, steady_force, steady_forces,
+    total_force_with,
 };
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
@@ -359,6 +360,8 @@ struct Delayed {
 /// steady-state force the filter tracks.
 #[derive(Clone, Copy, Debug)]
 struct Drive {
+    /// The activation before the cut at zero ([`super::muscle::excitation`]).
+    excitation: [f64; MUSCLE_COUNT],
     activation: [f64; MUSCLE_COUNT],
     target: [f64; MUSCLE_COUNT],
 }
@@ -945,9 +948,12 @@ impl Simulator {
     /// steady force with the old λ differs from its linear estimate by at
     /// most (M̃ + ρ)(e^x − 1 − x) ≤ (M̃ + ρ) x² (1/2 + 0.2183 x) (the series,
     /// x ≤ 1) while the muscle is active both before and after; by the whole
-    /// linear term c (M̃ + ρ)|Δλ| when it switched on; by ρ (e^x − 1) ≤
-    /// ρ x (1 + 0.7183 x) when it is off now and was on before (or nothing
-    /// when it is off with both). A developed-force error e in the filter's
+    /// linear term c (M̃ + ρ)|Δλ| when it switched on; by ρ (e^x′ − 1) ≤
+    /// ρ x′ (1 + 0.7183 x′) when it is off now and was on before, x′ = c A′
+    /// with A′ its activation then: its excitation (the activation before
+    /// the cut at 0, l − λ + μ l̇ ≤ 0 now) plus Δλ, at most Δλ; nothing when
+    /// it is off with both (A′ ≤ 0: an antagonist far below its threshold,
+    /// whose λ a PD controller moves every step). A developed-force error e in the filter's
     /// input for ω h/2 is a force impulse (ω h/2) e at the joints through the
     /// moment arm and the force–velocity factor (at most f1 + |f2| π/2):
     /// the bound is the sum over the muscles of (ω h/2)(|r₁| + |r₂|) f_max e,
@@ -1030,7 +1036,10 @@ impl Simulator {
             d.force_rate[i] -= if active { slope * delta / tau2 } else { 0.0 };
             let kept_on = (target + rho) * x * x * (0.5 + 0.2183 * x);
             let switched_off = slope * delta.abs();
-            let switched_on = rho * x * (1.0 + 0.7183 * x);
+            // Off now, its activation with the previous λ was
+            // excitation + Δλ (0 < it ≤ Δλ when it was on).
+            let x_before = law.c * (drive.excitation[i] + delta).max(0.0);
+            let switched_on = rho * x_before * (1.0 + 0.7183 * x_before);
             let missed = if active {
                 if a + delta >= 0.0 {
                     kept_on
@@ -1123,11 +1132,13 @@ impl Simulator {
     ) -> Drive {
         let law = &self.params.law;
         let mut d = Drive {
+            excitation: [0.0; MUSCLE_COUNT],
             activation: [0.0; MUSCLE_COUNT],
             target: [0.0; MUSCLE_COUNT],
         };
         for i in 0..MUSCLE_COUNT {
-            d.activation[i] = activation(law, length[i], velocity[i], lambda[i]);
+            d.excitation[i] = excitation(law, length[i], velocity[i], lambda[i]);
+            d.activation[i] = d.excitation[i].max(0.0);
         }
         d.target = steady_forces(law, &self.params.muscles, &d.activation);
         d
