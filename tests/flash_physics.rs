@@ -324,3 +324,53 @@ fn an_unstable_stiffness_diverges_with_a_clear_error() {
     assert!(e.contains("diverged"), "{e}");
     assert!(sim.state().q.iter().all(|v| v.is_finite()));
 }
+
+/// A diverged step taken back to its mark leaves the simulator as a copy
+/// made before it: equal, the same bytes, the same continuation.
+#[test]
+fn a_diverged_step_taken_back_is_exactly_the_simulator_before_it() {
+    let p = Parameters {
+        stiffness: [[-50.0, 0.0], [0.0, -50.0]],
+        viscosity: [[0.0; 2]; 2],
+        initial_angles: [q0()[0] + 0.01, q0()[1]],
+        ..Parameters::default()
+    };
+    let bytes_of = |s: &Simulator| {
+        let mut out = Vec::new();
+        s.serialize(&mut out);
+        out
+    };
+    let mut sim = Simulator::new(&p, &Inputs::at_rest(q0()), 0.0).unwrap();
+    sim.advance(0.1).unwrap();
+    let before = sim.clone();
+    sim.mark_step_start();
+    assert!(!sim.clone().is_marked(), "a copy starts unmarked");
+    sim.set_inputs(&Inputs {
+        hand_force: [3.0, 0.0],
+        ..Inputs::at_rest(q0())
+    });
+    sim.set_input_rates(&Inputs {
+        angle: [0.1, 0.0],
+        ..Inputs::default()
+    });
+    assert!(sim.advance(100.0).is_err());
+    assert!(
+        sim.time() > before.time() + 50.0 * p.integration_step,
+        "{}",
+        sim.time()
+    );
+    assert!(sim.undo_to_mark());
+    assert!(!sim.undo_to_mark(), "a mark is used once");
+    assert_eq!(sim, before);
+    assert_eq!(bytes_of(&sim), bytes_of(&before));
+    let mut copy = before.clone();
+    for s in [&mut sim, &mut copy] {
+        s.set_input_rates(&Inputs {
+            velocity: [0.2, -0.1],
+            ..Inputs::default()
+        });
+        s.advance(0.05).unwrap();
+    }
+    assert_eq!(sim.outputs(), copy.outputs());
+    assert_eq!(bytes_of(&sim), bytes_of(&copy));
+}

@@ -416,3 +416,147 @@ fn a_state_claiming_a_huge_delay_line_is_refused_without_allocating_it() {
     assert_eq!(used, bytes.len());
     assert_eq!(back, sim);
 }
+
+/// The serialized bytes of `sim` (its whole dynamic part).
+fn bytes_of(sim: &Simulator) -> Vec<u8> {
+    let mut out = Vec::new();
+    sim.serialize(&mut out);
+    out
+}
+
+/// A simulator 0.2 s into a movement with ramping thresholds: a full delay
+/// line and a previous step for AB2.
+fn moving(p: &Parameters) -> Simulator {
+    let mut inputs = default_inputs(p);
+    let mut sim = Simulator::new(p, &inputs, 0.0).unwrap();
+    inputs.lambda[0] -= 0.004;
+    inputs.lambda[3] += 0.002;
+    sim.set_inputs(&inputs);
+    for _ in 0..200 {
+        sim.set_input_rates(&InputRates {
+            lambda: [0.01, 0.0, -0.02, 0.0, 0.005, 0.0],
+            hand_force: [0.5, -0.2],
+        });
+        sim.advance(0.001).unwrap();
+    }
+    sim
+}
+
+/// `a` and `b` go on together through steps with input jumps (Heun
+/// restarts), rates and several internal steps, bit for bit.
+fn continue_alike(a: &mut Simulator, b: &mut Simulator) {
+    let mut u = *a.inputs();
+    for k in 0..50 {
+        if k % 10 == 0 {
+            u.lambda[1] += 0.003;
+        }
+        for sim in [&mut *a, &mut *b] {
+            sim.set_inputs(&u);
+            sim.set_input_rates(&InputRates {
+                lambda: [0.0, 0.02, 0.0, 0.0, -0.01, 0.0],
+                hand_force: [0.0, 1.0],
+            });
+            sim.advance(if k % 7 == 0 { 0.0037 } else { 0.001 })
+                .unwrap();
+        }
+        u = *a.inputs();
+        assert_eq!(a.outputs(), b.outputs(), "step {k}");
+        assert_eq!(bytes_of(a), bytes_of(b), "step {k}");
+    }
+    assert_eq!(a.heun_steps(), b.heun_steps());
+}
+
+/// A diverged step, taken back to its mark, leaves the simulator exactly as
+/// a copy made before it: equal, the same bytes, the same continuation;
+/// with the reflex delay (a long delay line, trimmed during the step) and
+/// without (a line of one sample, every sample pushed in the step dropped
+/// again in it).
+#[test]
+fn a_diverged_step_taken_back_is_exactly_the_simulator_before_it() {
+    for delay in [Parameters::default().law.reflex_delay, 0.0] {
+        let mut p = Parameters::default();
+        p.law.reflex_delay = delay;
+        let mut sim = moving(&p);
+        let before = sim.clone();
+        let (bytes, heun) = (bytes_of(&sim), sim.heun_steps());
+        let _ = before.outputs(); // a clone's caches full, the undone one's empty
+        sim.mark_step_start();
+        // A threshold jump (a Heun restart) and a hand force growing
+        // without bound (a jump, then a ramp) that swings the arm ever faster.
+        let mut u = *sim.inputs();
+        u.lambda[0] -= 0.02;
+        u.hand_force = [50.0, 0.0];
+        sim.set_inputs(&u);
+        sim.set_input_rates(&InputRates {
+            lambda: [0.0; MUSCLE_COUNT],
+            hand_force: [0.0, 5000.0],
+        });
+        let err = sim.advance(10.0).unwrap_err();
+        assert!(matches!(err, SimError::Diverged { .. }), "{err}");
+        assert!(
+            sim.time() > before.time() + 20.0 * p.integration_step,
+            "delay {delay}: the step diverged after {} s only",
+            sim.time() - before.time()
+        );
+        let line = |s: &Simulator| s.history().iter().map(|x| x.time).collect::<Vec<_>>();
+        assert!(
+            sim.history().front().unwrap().time > before.history().back().unwrap().time,
+            "delay {delay}: every sample from before the step was dropped in it"
+        );
+        assert!(sim.heun_steps() > heun, "the jump restarted with Heun");
+        assert!(sim.undo_to_mark());
+        assert_eq!(sim, before, "delay {delay}");
+        assert_eq!(line(&sim), line(&before));
+        assert_eq!(bytes_of(&sim), bytes, "delay {delay}");
+        assert_eq!(sim.heun_steps(), heun);
+        assert!(!sim.is_marked());
+        let mut copy = before.clone();
+        continue_alike(&mut sim, &mut copy);
+    }
+}
+
+/// A mark holds over several steps (an FMI 3.0 step with intermediate
+/// updates advances once per internal step, inputs set between), and a step
+/// that went well can be taken back as well.
+#[test]
+fn steps_since_the_mark_are_taken_back_together() {
+    let p = Parameters::default();
+    let mut sim = moving(&p);
+    let before = sim.clone();
+    sim.mark_step_start();
+    let mut u = *sim.inputs();
+    for k in 0..40 {
+        u.lambda[k % MUSCLE_COUNT] += 0.001;
+        sim.set_inputs(&u);
+        sim.advance(0.001).unwrap();
+    }
+    assert!(sim.undo_to_mark());
+    assert_eq!(sim, before);
+    assert_eq!(bytes_of(&sim), bytes_of(&before));
+    let mut copy = before.clone();
+    continue_alike(&mut sim, &mut copy);
+}
+
+/// Without a mark nothing is taken back: after `drop_mark`, after an undo
+/// (a mark is used once), and in a copy of a marked simulator (an FMU state
+/// saved mid-step carries no mark).
+#[test]
+fn without_a_mark_nothing_is_taken_back() {
+    let p = Parameters::default();
+    let mut sim = moving(&p);
+    assert!(!sim.undo_to_mark());
+    sim.mark_step_start();
+    assert!(sim.is_marked());
+    let copy = sim.clone();
+    assert!(!copy.is_marked());
+    sim.advance(0.01).unwrap();
+    sim.drop_mark();
+    let after = sim.clone();
+    assert!(!sim.undo_to_mark());
+    assert_eq!(bytes_of(&sim), bytes_of(&after));
+    sim.mark_step_start();
+    sim.advance(0.01).unwrap();
+    assert!(sim.undo_to_mark());
+    assert!(!sim.undo_to_mark());
+    assert_eq!(bytes_of(&sim), bytes_of(&after));
+}

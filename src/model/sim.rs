@@ -30,6 +30,7 @@ use super::muscle::{
 };
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
+use super::stepping::StepMark;
 
 /// Inputs held over a communication step (and ramped by their derivatives).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -397,7 +398,7 @@ fn initial_equilibrium(
 }
 
 /// A running simulation of the arm.
-#[derive(Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Simulator {
     params: Parameters,
     paths: MusclePaths,
@@ -421,48 +422,8 @@ pub struct Simulator {
     /// How many internal steps were Heun steps (a diagnostic: what the
     /// jump criterion costs a controller's loop).
     heun_steps: Derived<u64>,
-}
-
-// By hand for `clone_from`, which reuses the delay line's allocation (the
-// FMI 3.0 shell keeps a copy of the simulator before every step, to undo it).
-impl Clone for Simulator {
-    fn clone(&self) -> Simulator {
-        Simulator {
-            params: self.params.clone(),
-            paths: self.paths,
-            time: self.time,
-            inputs: self.inputs,
-            rates: self.rates,
-            state: self.state,
-            history: self.history.clone(),
-            previous: self.previous,
-            equilibrium_lambda: self.equilibrium_lambda,
-            equilibrium_error: self.equilibrium_error.clone(),
-            here: self.here.clone(),
-            drive: self.drive.clone(),
-            state_outputs: self.state_outputs.clone(),
-            outputs: self.outputs.clone(),
-            heun_steps: self.heun_steps.clone(),
-        }
-    }
-
-    fn clone_from(&mut self, source: &Simulator) {
-        self.params.clone_from(&source.params);
-        self.paths = source.paths;
-        self.time = source.time;
-        self.inputs = source.inputs;
-        self.rates = source.rates;
-        self.state = source.state;
-        self.history.clone_from(&source.history);
-        self.previous = source.previous;
-        self.equilibrium_lambda = source.equilibrium_lambda;
-        self.equilibrium_error.clone_from(&source.equilibrium_error);
-        self.here.clone_from(&source.here);
-        self.drive.clone_from(&source.drive);
-        self.state_outputs.clone_from(&source.state_outputs);
-        self.outputs.clone_from(&source.outputs);
-        self.heun_steps.clone_from(&source.heun_steps);
-    }
+    /// Where the step that can be taken back started, if one is marked.
+    mark: StepMark<Marked>,
 }
 
 impl Simulator {
@@ -516,6 +477,7 @@ impl Simulator {
             state_outputs: Derived::default(),
             outputs: Derived::default(),
             heun_steps: Derived::default(),
+            mark: StepMark::default(),
         };
         if !state.is_finite() {
             return Err(SimError::NotFinite("the initial muscle forces".into()));
@@ -996,7 +958,9 @@ impl Simulator {
         // Keep one sample at or before the oldest time any later query needs.
         let oldest_needed = self.time - self.params.law.reflex_delay;
         while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
-            self.history.pop_front();
+            if let Some(sample) = self.history.pop_front() {
+                self.mark.0.dropped_from_front(sample);
+            }
         }
     }
 
@@ -1095,6 +1059,112 @@ impl Simulator {
             }
         }
         o
+    }
+}
+
+/// What a step changes, kept at its start so that it can be taken back
+/// ([`Simulator::mark_step_start`]). The parameters, the muscle paths and the
+/// equilibrium set never change in a step; the delay line changes only at
+/// its ends, so the mark keeps its changes rather than a copy: the samples
+/// dropped from its front since (in a buffer kept from mark to mark, so that
+/// marking allocates nothing once it has held a step's worth) and how many
+/// of the marked line's samples are still in front of the ones pushed since.
+#[derive(Default)]
+struct Marked {
+    start: Option<MarkedStart>,
+    kept_samples: usize,
+    dropped: Vec<Sample>,
+}
+
+/// The part of a simulator a step overwrites.
+#[derive(Clone, Copy)]
+struct MarkedStart {
+    time: f64,
+    inputs: Inputs,
+    rates: InputRates,
+    state: State,
+    previous: Option<Previous>,
+    heun_steps: u64,
+}
+
+impl Marked {
+    /// Keeps `sample`, dropped from the delay line's front, if it was in the
+    /// line when the step was marked.
+    #[inline]
+    fn dropped_from_front(&mut self, sample: Sample) {
+        if self.kept_samples > 0 {
+            self.kept_samples -= 1;
+            self.dropped.push(sample);
+        }
+    }
+}
+
+/// A step that can be taken back: for a caller that undoes a step which
+/// diverged (or that it decides against), exactly, without a copy of the
+/// simulator.
+impl Simulator {
+    /// Marks the start of a step that can be taken back: until the mark is
+    /// dropped, [`Simulator::undo_to_mark`] brings the simulator back to
+    /// exactly this point, whatever [`Simulator::set_inputs`],
+    /// [`Simulator::set_input_rates`] and [`Simulator::advance`] did since. A
+    /// new mark replaces the previous one; a copy of the simulator starts
+    /// unmarked.
+    pub fn mark_step_start(&mut self) {
+        let m = &mut self.mark.0;
+        m.start = Some(MarkedStart {
+            time: self.time,
+            inputs: self.inputs,
+            rates: self.rates,
+            state: self.state,
+            previous: self.previous,
+            heun_steps: self.heun_steps.0,
+        });
+        m.kept_samples = self.history.len();
+        m.dropped.clear();
+        // At most the whole line can be dropped before the mark goes: no
+        // allocation during the step (none at all once the buffer is grown).
+        m.dropped.reserve(self.history.len());
+    }
+
+    /// Forgets the mark: the steps since stay.
+    pub fn drop_mark(&mut self) {
+        let m = &mut self.mark.0;
+        m.start = None;
+        m.kept_samples = 0;
+        m.dropped.clear();
+    }
+
+    /// Whether a step start is marked.
+    pub fn is_marked(&self) -> bool {
+        self.mark.0.start.is_some()
+    }
+
+    /// Takes the simulator back to its mark and drops the mark: afterwards
+    /// it equals the simulator at the mark, serializes to the same bytes and
+    /// continues bit for bit as it would have. What is worked out from the
+    /// state (its kinetics) is worked out again, the other caches start
+    /// empty. `false`, and nothing changes, when no step is marked.
+    pub fn undo_to_mark(&mut self) -> bool {
+        let m = &mut self.mark.0;
+        let Some(start) = m.start.take() else {
+            return false;
+        };
+        self.history.truncate(m.kept_samples);
+        for sample in m.dropped.drain(..).rev() {
+            self.history.push_front(sample);
+        }
+        m.kept_samples = 0;
+        self.time = start.time;
+        self.inputs = start.inputs;
+        self.rates = start.rates;
+        self.state = start.state;
+        self.previous = start.previous;
+        self.heun_steps.0 = start.heun_steps;
+        self.here.0 = kinetics(&self.params, &self.paths, &self.state);
+        self.drive.0.set(None);
+        self.state_outputs.0.take();
+        self.outputs.0.take();
+        true
     }
 }
 
@@ -1336,6 +1406,7 @@ impl Simulator {
             state_outputs: Derived::default(),
             outputs: Derived::default(),
             heun_steps: Derived::default(),
+            mark: StepMark::default(),
         };
         Ok((sim, r.pos))
     }

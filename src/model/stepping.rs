@@ -46,6 +46,32 @@ pub fn ramp(start: f64, rate: f64, t0: f64, t: f64) -> f64 {
     start + rate * (t - t0)
 }
 
+/// Where a step that can be taken back started (both plants'
+/// `mark_step_start` / `undo_to_mark`). The mark belongs to the simulator it
+/// was made on and is no part of its state: a copy of the simulator starts
+/// unmarked (so an FMU state saved or restored never carries one), `==` and
+/// `Debug` ignore it, and it is never serialized.
+#[derive(Default)]
+pub(crate) struct StepMark<T: Default>(pub(crate) T);
+
+impl<T: Default> Clone for StepMark<T> {
+    fn clone(&self) -> StepMark<T> {
+        StepMark::default()
+    }
+}
+
+impl<T: Default> PartialEq for StepMark<T> {
+    fn eq(&self, _: &StepMark<T>) -> bool {
+        true
+    }
+}
+
+impl<T: Default> std::fmt::Debug for StepMark<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("(step mark)")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,7 +5,7 @@ use super::{joint_torque, Inputs, Outputs, Parameters};
 use crate::model::arm::{self, joint_acceleration_with, Trig};
 use crate::model::params::InvalidParameter;
 use crate::model::sim::{check_restored_joints, DecodeError, DIVERGENCE_SPEED};
-use crate::model::stepping::{ramp, substeps};
+use crate::model::stepping::{ramp, substeps, StepMark};
 
 /// The continuous state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -66,6 +66,19 @@ pub struct Simulator {
     inputs: Inputs,
     rates: Inputs,
     state: State,
+    /// Where the step that can be taken back started, if one is marked: a
+    /// copy of everything a step changes (136 bytes; the parameters never
+    /// change in a step).
+    mark: StepMark<Option<Marked>>,
+}
+
+/// The part of a simulator a step overwrites.
+#[derive(Clone, Copy, Default)]
+struct Marked {
+    time: f64,
+    inputs: Inputs,
+    rates: Inputs,
+    state: State,
 }
 
 impl Simulator {
@@ -85,6 +98,7 @@ impl Simulator {
                 q: params.initial_angles,
                 qd: params.initial_velocities,
             },
+            mark: StepMark::default(),
         })
     }
 
@@ -112,6 +126,42 @@ impl Simulator {
     /// Sets the rates every input ramps with over the next `advance` only.
     pub fn set_input_rates(&mut self, rates: &Inputs) {
         self.rates = *rates;
+    }
+
+    /// Marks the start of a step that can be taken back: until the mark is
+    /// dropped, [`Simulator::undo_to_mark`] brings the simulator back to
+    /// exactly this point. A new mark replaces the previous one; a copy of
+    /// the simulator starts unmarked.
+    pub fn mark_step_start(&mut self) {
+        self.mark.0 = Some(Marked {
+            time: self.time,
+            inputs: self.inputs,
+            rates: self.rates,
+            state: self.state,
+        });
+    }
+
+    /// Forgets the mark: the steps since stay.
+    pub fn drop_mark(&mut self) {
+        self.mark.0 = None;
+    }
+
+    /// Whether a step start is marked.
+    pub fn is_marked(&self) -> bool {
+        self.mark.0.is_some()
+    }
+
+    /// Takes the simulator back to its mark, exactly, and drops the mark;
+    /// `false`, and nothing changes, when no step is marked.
+    pub fn undo_to_mark(&mut self) -> bool {
+        let Some(m) = self.mark.0.take() else {
+            return false;
+        };
+        self.time = m.time;
+        self.inputs = m.inputs;
+        self.rates = m.rates;
+        self.state = m.state;
+        true
     }
 
     /// Kinetic energy ½ q̇ᵀ M q̇ (J).
@@ -304,6 +354,7 @@ impl Simulator {
                 q: two(13),
                 qd: two(15),
             },
+            mark: StepMark::default(),
         };
         Ok((sim, used))
     }
