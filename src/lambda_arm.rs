@@ -107,6 +107,20 @@ impl Model for LambdaArm {
         *sim.inputs()
     }
 
+    #[inline]
+    fn mark_step_start(sim: &mut Simulator) {
+        sim.mark_step_start();
+    }
+
+    fn undo_to_mark(sim: &mut Simulator) -> bool {
+        sim.undo_to_mark()
+    }
+
+    #[inline]
+    fn drop_mark(sim: &mut Simulator) {
+        sim.drop_mark();
+    }
+
     type Outputs<'a> = &'a Outputs;
 
     #[inline]

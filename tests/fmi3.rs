@@ -652,6 +652,65 @@ fn a_diverging_step_is_discarded_and_undone() {
     inst.step_ok(t, 0.01);
 }
 
+/// An undone step leaves the instance as it was before the step: the
+/// simulator equal to a copy made then (and serialized the same), the
+/// inputs as set, the time; through fmi3DoStep's one advance and through
+/// intermediate updates' advance per internal step with inputs set in
+/// between. The simulator's mark lasts one step only.
+#[test]
+fn an_undone_step_leaves_the_instance_as_before_it() {
+    use lambda_arm::fmi::Status;
+    let bytes_of = |sim: &lambda_arm::model::Simulator| {
+        let mut out = Vec::new();
+        sim.serialize(&mut out);
+        out
+    };
+    let force = [vr("hand.external_force.x"), vr("hand.external_force.y")];
+    // A hand force that swings the arm ever faster until the step diverges
+    // (growing at each internal step's end with intermediate updates).
+    let pulling = |k: u64| [0.0, 2000.0 + 10.0 * k as f64];
+    for updates in [false, true] {
+        let mut a = Instance::<LambdaArm>::new("undo", None, false, &lambda_arm::fmi3::RULES);
+        assert_eq!(a.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(a.enter_initialization_mode(), Status::Ok);
+        assert_eq!(a.exit_initialization_mode(), Status::Ok);
+        let mut t = 0.0;
+        for _ in 0..10 {
+            assert_eq!(a.do_step(t, 0.01), Status::Ok);
+            t = a.time();
+        }
+        assert!(
+            !a.simulator().unwrap().is_marked(),
+            "a kept step's mark goes"
+        );
+        assert_eq!(a.set_real(&force, &pulling(0)), Status::Ok);
+        let (sim, inputs) = (a.simulator().unwrap().clone(), a.inputs());
+        let status = if updates {
+            let plan = a.begin_step(t, 5.0).unwrap();
+            let mut result = Ok(());
+            let mut k = 0;
+            while k < plan.internal_steps && result.is_ok() {
+                let from = a.inputs();
+                assert_eq!(a.set_real(&force, &pulling(k + 1)), Status::Ok);
+                result = a.advance_internal_step(&from, plan.end_of(k));
+                k += 1;
+            }
+            assert!(result.is_err(), "the pull never diverged");
+            assert!(k > 10, "diverged in internal step {k} already");
+            a.end_step(result, plan)
+        } else {
+            a.do_step(t, 5.0)
+        };
+        assert_eq!(status, Status::Discard, "updates: {updates}");
+        assert_eq!((a.time(), a.last_successful_time()), (t, t));
+        assert_eq!(a.inputs(), inputs);
+        let undone = a.simulator().unwrap();
+        assert_eq!(*undone, sim, "updates: {updates}");
+        assert_eq!(bytes_of(undone), bytes_of(&sim), "updates: {updates}");
+        assert!(!undone.is_marked());
+    }
+}
+
 #[test]
 fn event_mode_is_entered_only_when_the_master_uses_it() {
     let inst = Inst3::with(

@@ -105,10 +105,10 @@ pub struct IntermediateCall {
 /// return early (at or before `t`).
 pub type IntermediateUpdate = Box<dyn FnMut(&IntermediateCall) -> Option<f64> + Send>;
 
-/// What a step changes, kept to undo it (the parameters and the state
-/// machine state do not change during a step, so they are not copied).
+/// What a step changes, kept to undo it: the simulator marks its own start
+/// ([`Model::mark_step_start`]: no copy of it), the instance keeps the rest
+/// (the parameters and the state machine state do not change during a step).
 pub(crate) struct Before<M: Model> {
-    sim: Option<M::Sim>,
     inputs: M::Inputs,
     rates: M::Inputs,
     last_successful_time: f64,
@@ -116,9 +116,12 @@ pub(crate) struct Before<M: Model> {
 }
 
 impl<M: Model> Before<M> {
-    fn of(m: &ModelPart<M>) -> Before<M> {
+    /// Marks the start of the step `m` is about to take.
+    fn mark(m: &mut ModelPart<M>) -> Before<M> {
+        if let Some(sim) = &mut m.sim {
+            M::mark_step_start(sim);
+        }
         Before {
-            sim: m.sim.clone(),
             inputs: m.inputs,
             rates: m.rates,
             last_successful_time: m.last_successful_time,
@@ -126,27 +129,27 @@ impl<M: Model> Before<M> {
         }
     }
 
-    /// Keeps `m` in `slot`, reusing the allocations of what the slot held
-    /// (no allocation per step).
-    fn keep(slot: &mut Option<Box<Before<M>>>, m: &ModelPart<M>) {
-        match slot {
-            Some(b) => {
-                b.sim.clone_from(&m.sim);
-                b.inputs = m.inputs;
-                b.rates = m.rates;
-                b.last_successful_time = m.last_successful_time;
-                b.last_step_status = m.last_step_status;
-            }
-            None => *slot = Some(Box::new(Before::of(m))),
+    /// Takes `m` back to the mark; `false`, and nothing changes, if its
+    /// simulator holds none.
+    fn undo(self, m: &mut ModelPart<M>) -> bool {
+        let Some(sim) = &mut m.sim else {
+            return false;
+        };
+        if !M::undo_to_mark(sim) {
+            return false;
         }
-    }
-
-    fn restore(self, m: &mut ModelPart<M>) {
-        m.sim = self.sim;
         m.inputs = self.inputs;
         m.rates = self.rates;
         m.last_successful_time = self.last_successful_time;
         m.last_step_status = self.last_step_status;
+        true
+    }
+
+    /// The step stays: the simulator forgets the mark.
+    fn keep_step(self, m: &mut ModelPart<M>) {
+        if let Some(sim) = &mut m.sim {
+            M::drop_mark(sim);
+        }
     }
 }
 
@@ -189,9 +192,10 @@ pub struct Instance<M: Model> {
     pub(crate) model: ModelPart<M>,
     /// Where each value reference's value lives, resolved once.
     slots: Slots<M>,
-    /// What the running step is undone to on divergence (FMI 3.0), kept
-    /// between steps to reuse its allocations (boxed: FMI 2.0 never needs it).
-    undo: Option<Box<Before<M>>>,
+    /// What the running step is undone to on divergence (FMI 3.0): made by
+    /// [`Instance::begin_step`], taken by [`Instance::finish_step`], so no
+    /// mark outlives the step it was made for.
+    undo: Option<Before<M>>,
 }
 
 impl<M: Model> Instance<M> {
@@ -1081,32 +1085,36 @@ impl<M: Model> Instance<M> {
     /// (`undo`: whether [`Instance::begin_step`] kept what to go back to, for
     /// [`OnDivergence::Undo`]).
     pub(crate) fn finish_step(&mut self, result: Result<(), StepError>, undo: bool) -> Status {
+        let undo = if undo { self.undo.take() } else { None };
         match result {
-            Ok(()) => Status::Ok,
+            Ok(()) => {
+                if let Some(before) = undo {
+                    before.keep_step(&mut self.model);
+                }
+                Status::Ok
+            }
             Err(StepError::Diverged {
                 time,
                 last_good_time,
                 what,
             }) => {
-                let before = if undo { self.undo.take() } else { None };
-                let kept = match (self.rules.on_divergence, before) {
-                    (OnDivergence::Undo, Some(before)) => {
-                        let before = *before;
-                        let t = before.last_successful_time;
-                        before.restore(&mut self.model);
-                        self.model.last_step_status = Status::Discard;
-                        format!("the step is undone: the FMU is back at t = {t} s")
+                let undone = undo.is_some_and(|before| before.undo(&mut self.model));
+                let kept = if undone {
+                    let m = &mut self.model;
+                    m.last_step_status = Status::Discard;
+                    format!(
+                        "the step is undone: the FMU is back at t = {} s",
+                        m.last_successful_time
+                    )
+                } else {
+                    let m = &mut self.model;
+                    m.last_successful_time = last_good_time;
+                    m.last_step_status = Status::Discard;
+                    m.wants_to_terminate = true;
+                    if let OnDivergence::KeepLastGood(s) = self.rules.on_divergence {
+                        m.state = s;
                     }
-                    (on, _) => {
-                        let m = &mut self.model;
-                        m.last_successful_time = last_good_time;
-                        m.last_step_status = Status::Discard;
-                        m.wants_to_terminate = true;
-                        if let OnDivergence::KeepLastGood(s) = on {
-                            m.state = s;
-                        }
-                        format!("the last good state, at t = {last_good_time} s, is kept")
-                    }
+                    format!("the last good state, at t = {last_good_time} s, is kept")
                 };
                 self.log(
                     Status::Discard,
@@ -1118,7 +1126,12 @@ impl<M: Model> Instance<M> {
                 );
                 Status::Discard
             }
-            Err(StepError::Failed(e)) => self.error(e),
+            Err(StepError::Failed(e)) => {
+                if let Some(before) = undo {
+                    before.keep_step(&mut self.model);
+                }
+                self.error(e)
+            }
         }
     }
 
@@ -1129,7 +1142,7 @@ impl<M: Model> Instance<M> {
         let dt = M::internal_step(&self.model.params);
         let undo = match self.rules.on_divergence {
             OnDivergence::Undo => {
-                Before::keep(&mut self.undo, &self.model);
+                self.undo = Some(Before::mark(&mut self.model));
                 true
             }
             OnDivergence::KeepLastGood(_) => false,

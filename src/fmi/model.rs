@@ -114,6 +114,17 @@ pub trait Model: Copy + Debug + PartialEq + Send + Sync + 'static {
     ) -> Result<(), StepError>;
     /// The inputs the simulator holds now.
     fn sim_inputs(sim: &Self::Sim) -> Self::Inputs;
+    /// Marks the start of a step that can be taken back (the shell undoes a
+    /// diverged step): [`Model::undo_to_mark`] brings the simulator back to
+    /// exactly this point until [`Model::drop_mark`]. A new mark replaces
+    /// the previous one; a copy of the simulator starts unmarked.
+    fn mark_step_start(sim: &mut Self::Sim);
+    /// Takes the simulator back to its mark and drops it: equal to what it
+    /// was there, with the same serialized bytes and the same continuation.
+    /// `false`, and nothing changes, without a mark.
+    fn undo_to_mark(sim: &mut Self::Sim) -> bool;
+    /// Forgets the mark: the step stays.
+    fn drop_mark(sim: &mut Self::Sim);
     /// What a Get reads its outputs from, worked out once per Get: a
     /// reference to the simulator's own cache, or the values themselves.
     type Outputs<'a>: Copy
