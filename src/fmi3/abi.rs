@@ -228,7 +228,16 @@ unsafe fn step<M: Model>(
     h: f64,
     out: &StepResults,
 ) -> Result<Status, Status> {
-    let (plan, callback, early_allowed, sets_inputs) = borrow::<M, _>(c, func, |inst| {
+    // The out-arguments once the step has ended (the callback back with
+    // the instance, whatever happened).
+    let results = |inst: &mut Instance<M>, status: Status, early_return: bool| {
+        *out.event_handling_needed = false;
+        *out.terminate_simulation = false;
+        *out.early_return = early_return;
+        *out.last_successful_time = inst.time();
+        status
+    };
+    let begun = borrow::<M, _>(c, func, |inst| {
         for (p, name) in [
             (
                 out.event_handling_needed as *const u8,
@@ -243,27 +252,24 @@ unsafe fn step<M: Model>(
             }
         }
         let plan = inst.begin_step(current, h)?;
+        let Some(callback) = inst.take_intermediate_update() else {
+            // Without a callback the whole step is this one call (each
+            // call into the instance costs its own checks and moves).
+            let status = inst.run_step(plan);
+            return Ok(Err(results(inst, status, false)));
+        };
         let early = inst.cosimulation().early_return_allowed;
-        Ok((
-            plan,
-            inst.take_intermediate_update(),
-            early,
-            inst.sets_intermediate_inputs(),
-        ))
+        Ok(Ok((plan, callback, early, inst.sets_intermediate_inputs())))
     })?;
-    let finish = |status: Status, early_return: bool, cb: Option<IntermediateUpdate>| {
-        borrow::<M, _>(c, func, |inst| {
-            inst.put_intermediate_update(cb);
-            *out.event_handling_needed = false;
-            *out.terminate_simulation = false;
-            *out.early_return = early_return;
-            *out.last_successful_time = inst.time();
-            Ok(status)
-        })
+    let (plan, mut cb, early_allowed, sets_inputs) = match begun {
+        Ok(stepping) => stepping,
+        Err(done) => return Ok(done),
     };
-    let Some(mut cb) = callback else {
-        let status = borrow::<M, _>(c, func, |inst| Ok(inst.run_step(plan)))?;
-        return finish(status, false, None);
+    let finish = |status: Status, early_return: bool, cb: IntermediateUpdate| {
+        borrow::<M, _>(c, func, |inst| {
+            inst.put_intermediate_update(Some(cb));
+            Ok(results(inst, status, early_return))
+        })
     };
     let outcome = internal_steps::<M>(c, func, &plan, &mut cb, early_allowed, sets_inputs);
     let ended = outcome.and_then(|(result, early)| {
@@ -273,10 +279,10 @@ unsafe fn step<M: Model>(
         ))
     });
     match ended {
-        Ok((status, early)) => finish(status, early && status == Status::Ok, Some(cb)),
+        Ok((status, early)) => finish(status, early && status == Status::Ok, cb),
         Err(s) => {
             // The callback stays with the instance whatever happened.
-            let _ = finish(s, false, Some(cb));
+            let _ = finish(s, false, cb);
             Err(s)
         }
     }
