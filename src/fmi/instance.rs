@@ -144,13 +144,6 @@ impl<M: Model> Before<M> {
         m.last_step_status = self.last_step_status;
         true
     }
-
-    /// The step stays: the simulator forgets the mark.
-    fn keep_step(self, m: &mut ModelPart<M>) {
-        if let Some(sim) = &mut m.sim {
-            M::drop_mark(sim);
-        }
-    }
 }
 
 /// A step split into internal steps, for intermediate updates.
@@ -1085,11 +1078,10 @@ impl<M: Model> Instance<M> {
     /// (`undo`: whether [`Instance::begin_step`] kept what to go back to, for
     /// [`OnDivergence::Undo`]).
     pub(crate) fn finish_step(&mut self, result: Result<(), StepError>, undo: bool) -> Status {
-        let undo = if undo { self.undo.take() } else { None };
         match result {
             Ok(()) => {
-                if let Some(before) = undo {
-                    before.keep_step(&mut self.model);
+                if undo {
+                    self.keep_step();
                 }
                 Status::Ok
             }
@@ -1098,7 +1090,8 @@ impl<M: Model> Instance<M> {
                 last_good_time,
                 what,
             }) => {
-                let undone = undo.is_some_and(|before| before.undo(&mut self.model));
+                let before = if undo { self.undo.take() } else { None };
+                let undone = before.is_some_and(|before| before.undo(&mut self.model));
                 let kept = if undone {
                     let m = &mut self.model;
                     m.last_step_status = Status::Discard;
@@ -1127,11 +1120,20 @@ impl<M: Model> Instance<M> {
                 Status::Discard
             }
             Err(StepError::Failed(e)) => {
-                if let Some(before) = undo {
-                    before.keep_step(&mut self.model);
+                if undo {
+                    self.keep_step();
                 }
                 self.error(e)
             }
+        }
+    }
+
+    /// The step stays: what it would have been undone to goes, and the
+    /// simulator forgets its mark.
+    fn keep_step(&mut self) {
+        self.undo = None;
+        if let Some(sim) = &mut self.model.sim {
+            M::drop_mark(sim);
         }
     }
 
