@@ -957,10 +957,11 @@ impl Simulator {
         });
         // Keep one sample at or before the oldest time any later query needs.
         let oldest_needed = self.time - self.params.law.reflex_delay;
+        if self.mark.0.kept_samples > 0 {
+            self.mark.0.drop_front(&mut self.history, oldest_needed);
+        }
         while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
-            if let Some(sample) = self.history.pop_front() {
-                self.mark.0.dropped_from_front(sample);
-            }
+            self.history.pop_front();
         }
     }
 
@@ -1088,13 +1089,17 @@ struct MarkedStart {
 }
 
 impl Marked {
-    /// Keeps `sample`, dropped from the delay line's front, if it was in the
-    /// line when the step was marked.
+    /// [`Simulator::record_history`]'s trimming of the delay line's front
+    /// (the same condition) for the samples it held at the mark, each
+    /// dropped one kept. Apart from the unmarked trimming loop, which stays
+    /// as it was: a hook inside it cost stepping alone 12 instructions.
     #[inline]
-    fn dropped_from_front(&mut self, sample: Sample) {
-        if self.kept_samples > 0 {
+    fn drop_front(&mut self, line: &mut VecDeque<Sample>, oldest_needed: f64) {
+        while self.kept_samples > 0 && line.len() >= 2 && line[1].time <= oldest_needed {
+            if let Some(sample) = line.pop_front() {
+                self.dropped.push(sample);
+            }
             self.kept_samples -= 1;
-            self.dropped.push(sample);
         }
     }
 }
