@@ -125,10 +125,15 @@ impl Model for LambdaArm {
         }
     }
 
-    // Inlined into the Get loop: a jump on the field, no call per value.
+    #[inline]
+    fn output_index(field: Field) -> Option<usize> {
+        variables::output_index(field)
+    }
+
+    // Inlined into the Get loop: a jump on the number, no call per value.
     #[inline(always)]
-    fn output_of(o: &Outputs, field: Field) -> Option<f64> {
-        variables::output_value(o, field)
+    fn output_at(o: &&Outputs, i: usize) -> f64 {
+        variables::output_at(o, i)
     }
 
     fn calculated(sim: &Simulator, field: Field) -> Option<f64> {

@@ -133,6 +133,9 @@ pub enum ArmOutput {
 }
 
 impl ArmOutput {
+    /// How many there are: [`ArmOutput::number`] numbers them 0..COUNT.
+    pub const COUNT: usize = 14;
+
     /// Whether it follows from the state alone (no evaluation of the
     /// dynamics): all but the accelerations.
     #[inline]
@@ -142,12 +145,36 @@ impl ArmOutput {
             ArmOutput::AngularAcceleration(_) | ArmOutput::HandAcceleration(_)
         )
     }
+
+    /// Its number among the arm's outputs, in the order of the outputs'
+    /// fields ([`ArmKinematics::kinematic_at`]): a model numbers its own
+    /// outputs after these.
+    #[inline]
+    pub fn number(self) -> usize {
+        match self {
+            ArmOutput::Angle(j) => j,
+            ArmOutput::AngularVelocity(j) => 2 + j,
+            ArmOutput::AngularAcceleration(j) => 4 + j,
+            ArmOutput::Torque(j) => 6 + j,
+            ArmOutput::Hand(k) => 8 + k,
+            ArmOutput::HandVelocity(k) => 10 + k,
+            ArmOutput::HandAcceleration(k) => 12 + k,
+        }
+    }
 }
 
 /// A model's outputs that hold the arm's kinematics under the fields
 /// [`ArmOutput`] names (LambdaArm's and FlashArm's both do).
 pub trait ArmKinematics {
-    fn kinematic(&self, a: ArmOutput) -> f64;
+    /// Kinematic output number `n` ([`ArmOutput::number`]); NaN past
+    /// [`ArmOutput::COUNT`] (no slot holds such a number: the shell's
+    /// slots are made from `number`).
+    fn kinematic_at(&self, n: usize) -> f64;
+
+    #[inline]
+    fn kinematic(&self, a: ArmOutput) -> f64 {
+        self.kinematic_at(a.number())
+    }
 }
 
 /// The one reading of [`ArmOutput`]s, for every outputs type that names
@@ -155,16 +182,17 @@ pub trait ArmKinematics {
 macro_rules! arm_kinematics {
     ($($outputs:ty),*) => {$(
         impl ArmKinematics for $outputs {
-            #[inline]
-            fn kinematic(&self, a: ArmOutput) -> f64 {
-                match a {
-                    ArmOutput::Angle(j) => self.angle[j],
-                    ArmOutput::AngularVelocity(j) => self.angular_velocity[j],
-                    ArmOutput::AngularAcceleration(j) => self.angular_acceleration[j],
-                    ArmOutput::Torque(j) => self.torque[j],
-                    ArmOutput::Hand(k) => self.hand[k],
-                    ArmOutput::HandVelocity(k) => self.hand_velocity[k],
-                    ArmOutput::HandAcceleration(k) => self.hand_acceleration[k],
+            #[inline(always)]
+            fn kinematic_at(&self, n: usize) -> f64 {
+                match n {
+                    0..=1 => self.angle[n],
+                    2..=3 => self.angular_velocity[n - 2],
+                    4..=5 => self.angular_acceleration[n - 4],
+                    6..=7 => self.torque[n - 6],
+                    8..=9 => self.hand[n - 8],
+                    10..=11 => self.hand_velocity[n - 10],
+                    12..=13 => self.hand_acceleration[n - 12],
+                    _ => f64::NAN,
                 }
             }
         }
@@ -766,20 +794,57 @@ pub fn set_input(u: &mut Inputs, field: Field, v: f64) -> bool {
         .is_some()
 }
 
-/// The value of an output field.
-#[inline(always)]
-pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
+/// The number of an output field among LambdaArm's outputs: the arm's
+/// kinematics ([`ArmOutput::number`]), then the hand force, its two
+/// derivatives, and the muscles' lengths, velocities, activations and
+/// forces.
+#[inline]
+pub fn output_index(field: Field) -> Option<usize> {
+    const F: usize = ArmOutput::COUNT;
+    const L: usize = F + 6;
     Some(match field {
-        Field::Arm(a) => o.kinematic(a),
-        Field::HandForce(k) => o.hand_force[k],
-        Field::HandForceDerivative(k) => o.hand_force_derivative[k],
-        Field::HandForceSecondDerivative(k) => o.hand_force_second_derivative[k],
-        Field::MuscleLength(i) => o.muscle_length[i],
-        Field::MuscleVelocity(i) => o.muscle_velocity[i],
-        Field::MuscleActivation(i) => o.muscle_activation[i],
-        Field::MuscleForce(i) => o.muscle_force[i],
+        Field::Arm(a) => a.number(),
+        Field::HandForce(k) => F + k,
+        Field::HandForceDerivative(k) => F + 2 + k,
+        Field::HandForceSecondDerivative(k) => F + 4 + k,
+        Field::MuscleLength(i) => L + i,
+        Field::MuscleVelocity(i) => L + MUSCLE_COUNT + i,
+        Field::MuscleActivation(i) => L + 2 * MUSCLE_COUNT + i,
+        Field::MuscleForce(i) => L + 3 * MUSCLE_COUNT + i,
         _ => return None,
     })
+}
+
+/// Output number `n` of [`output_index`]; NaN past the last.
+#[inline(always)]
+pub fn output_at(o: &Outputs, n: usize) -> f64 {
+    const F: usize = ArmOutput::COUNT;
+    const L: usize = F + 6;
+    const M: usize = MUSCLE_COUNT;
+    match n {
+        0..F => o.kinematic_at(n),
+        F..L => match n - F {
+            k @ 0..=1 => o.hand_force[k],
+            k @ 2..=3 => o.hand_force_derivative[k - 2],
+            k => o.hand_force_second_derivative[k - 4],
+        },
+        _ => {
+            let (group, i) = ((n - L) / M, (n - L) % M);
+            match group {
+                0 => o.muscle_length[i],
+                1 => o.muscle_velocity[i],
+                2 => o.muscle_activation[i],
+                3 => o.muscle_force[i],
+                _ => f64::NAN,
+            }
+        }
+    }
+}
+
+/// The value of an output field.
+#[inline]
+pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
+    output_index(field).map(|n| output_at(o, n))
 }
 
 /// Whether an output follows from the state alone (the fields of

@@ -111,8 +111,13 @@ impl Model for FlashArm {
     }
 
     #[inline]
-    fn output_of(o: Outputs, field: Field) -> Option<f64> {
-        variables::output_value(&o, field)
+    fn output_index(field: Field) -> Option<usize> {
+        variables::output_index(field)
+    }
+
+    #[inline(always)]
+    fn output_at(o: &Outputs, i: usize) -> f64 {
+        variables::output_at(o, i)
     }
 
     fn calculated(_sim: &Simulator, _field: Field) -> Option<f64> {

@@ -112,11 +112,24 @@ pub fn input_value(u: &Inputs, field: Field) -> Option<f64> {
     input_index(field).map(|i| input_at(u, i))
 }
 
-pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
+/// The number of an output field among FlashArm's outputs: the arm's
+/// kinematics, numbered as LambdaArm numbers them ([`ArmOutput::number`]).
+#[inline]
+pub fn output_index(field: Field) -> Option<usize> {
     match field {
-        Field::Arm(a) => Some(o.kinematic(a)),
+        Field::Arm(a) => Some(a.number()),
         _ => None,
     }
+}
+
+/// Output number `n` of [`output_index`]; NaN past the last.
+#[inline(always)]
+pub fn output_at(o: &Outputs, n: usize) -> f64 {
+    o.kinematic_at(n)
+}
+
+pub fn output_value(o: &Outputs, field: Field) -> Option<f64> {
+    output_index(field).map(|n| output_at(o, n))
 }
 
 /// The inputs' start values: the equilibrium at the initial posture, at

@@ -9,7 +9,7 @@ use std::fmt::Display;
 
 use super::logging::{Category, Logger, LOG_CATEGORIES};
 use super::model::{Model, StepError};
-use super::slots::{Slot, Slots};
+use super::slots::{Place, Reads, Slots};
 use super::states::{OnDivergence, Op, Rules, State};
 pub use super::status::Status;
 use super::variable::{lookup, Causality, VarType, Variable};
@@ -174,6 +174,28 @@ impl<M: Model> StepPlan<M> {
     }
 }
 
+/// The states in which [`Instance::set_real`], [`Instance::get_real`] and
+/// [`Instance::set_input_derivatives`] may skip the general checks: where
+/// the operation is legal, outside an intermediate update (whose access
+/// rules only the general path knows).
+#[derive(Clone, Copy, Debug)]
+struct FastStates {
+    set: State,
+    get: State,
+    rates: State,
+}
+
+impl FastStates {
+    fn of(rules: &Rules) -> FastStates {
+        let fast = |op| (rules.mask)(op).without(State::INTERMEDIATE_UPDATE_MODE);
+        FastStates {
+            set: fast(Op::Set),
+            get: fast(Op::Get),
+            rates: fast(Op::SetInputDerivatives),
+        }
+    }
+}
+
 /// One instance of an FMU.
 pub struct Instance<M: Model> {
     name: String,
@@ -189,6 +211,10 @@ pub struct Instance<M: Model> {
     pub(crate) model: ModelPart<M>,
     /// Where each value reference's value lives, resolved once.
     slots: Slots<M>,
+    /// The states in which a controller's common Set, Get and Set of input
+    /// derivatives take their one-pass paths, worked out once from the
+    /// version's rules.
+    fast: FastStates,
     /// What the running step is undone to on divergence (FMI 3.0), kept
     /// between steps to reuse its allocations (boxed: FMI 2.0 never needs it).
     undo: Option<Box<Before<M>>>,
@@ -223,6 +249,7 @@ impl<M: Model> Instance<M> {
             intermediate_update: None,
             model: ModelPart::fresh(),
             slots: Slots::new(),
+            fast: FastStates::of(rules),
             undo: None,
         }
     }
@@ -704,23 +731,15 @@ impl<M: Model> Instance<M> {
     /// is written into a copy of the inputs, which replaces them only if all
     /// pass, so nothing changes on a bad value. `None` for anything else: the
     /// general path then checks (and names) it the same way.
-    #[inline]
+    #[inline(always)]
     fn set_inputs_at_once(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Option<Status> {
-        let state = self.model.state;
-        if state == State::INTERMEDIATE_UPDATE_MODE || !self.rules.allows(Op::Set, state) {
-            return None;
-        }
-        if t != VarType::Real {
+        if t != VarType::Real || !self.fast.set.contains(self.model.state) {
             return None;
         }
         let mut inputs = self.model.inputs;
         for (&vr, &x) in vrs.iter().zip(values) {
-            match self.slots.get(vr) {
-                Slot::Input(i) if self.slots.input_accepts(i, x) => {
-                    *M::input_at_mut(&mut inputs, i) = x;
-                }
-                _ => return None,
-            }
+            let i = self.slots.input_accepting(vr, x)?;
+            *M::input_at_mut(&mut inputs, i) = x;
         }
         self.model.inputs = inputs;
         self.values_set(!vrs.is_empty());
@@ -752,10 +771,18 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    #[inline(always)]
     fn set_values(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Status {
-        if let Some(status) = self.set_inputs_at_once(t, vrs, values) {
-            return status;
+        match self.set_inputs_at_once(t, vrs, values) {
+            Some(status) => status,
+            None => self.set_values_checked(t, vrs, values),
         }
+    }
+
+    /// [`Instance::set_values`] but for the common case: every check, and
+    /// its message.
+    #[inline(never)]
+    fn set_values_checked(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Status {
         match self.check_set(t, vrs, values) {
             Ok(()) => {
                 self.apply(t, vrs, values);
@@ -767,6 +794,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal / fmi3SetFloat64: all values are checked before any is
     /// applied.
+    #[inline(always)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         self.set_values(VarType::Real, vrs, values)
     }
@@ -838,59 +866,99 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal / fmi3GetFloat64: writes `out` only if every value
     /// reference is valid.
+    #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        if let Err(s) = self.require(Op::Get) {
-            return s;
-        }
-        // With a simulator running and outside an intermediate update every
-        // Real variable may be read: one look at the slots is the whole
-        // check.
-        // Whether every output asked for follows from the state alone.
-        let mut state_only = true;
-        let ready = self.model.sim.is_some()
-            && self.model.state != State::INTERMEDIATE_UPDATE_MODE
-            && vrs.iter().all(|&vr| match self.slots.get(vr) {
-                Slot::Other => false,
-                Slot::Output { state_only: s, .. } => {
-                    state_only &= s;
-                    true
+        // With a simulator running, in a state that allows Get outside an
+        // intermediate update, every Real variable may be read: one look at
+        // the slots is the whole check, and tells whether every output asked
+        // for follows from the state alone.
+        let fast = self.model.sim.is_some() && self.fast.get.contains(self.model.state);
+        let reads = if fast {
+            self.slots.reads(vrs)
+        } else {
+            Reads::UNKNOWN
+        };
+        match &self.model.sim {
+            // The commonest Get: outputs only, each a copy from the
+            // simulator's outputs.
+            Some(sim) if reads.only_outputs() && !vrs.is_empty() => {
+                let o = M::outputs(sim, reads.from_state());
+                let mut finite = 0.0;
+                for (out, &vr) in out.iter_mut().zip(vrs) {
+                    *out = M::output_at(&o, self.slots.output_number(vr));
+                    finite += *out * 0.0;
                 }
-                _ => true,
-            });
-        if !ready {
-            state_only = false;
-            if let Err(s) = self.prepare_get(VarType::Real, vrs) {
+                if finite == 0.0 {
+                    Status::Ok
+                } else {
+                    self.non_finite_value(vrs, out)
+                }
+            }
+            _ => self.get_real_of(vrs, out, reads),
+        }
+    }
+
+    /// [`Instance::get_real`] of anything but outputs alone, checked unless
+    /// `reads` (of the slots) found every value reference a Real one's in a
+    /// state that allows reading them all.
+    #[inline(never)]
+    fn get_real_of(&mut self, vrs: &[u32], out: &mut [f64], reads: Reads) -> Status {
+        let state_only = if reads.all_real() {
+            reads.from_state()
+        } else {
+            if let Err(s) = self.prepare_get_real(vrs) {
                 return s;
             }
+            false
+        };
+        if self.read_real(vrs, out, state_only) {
+            Status::Ok
+        } else {
+            self.non_finite_value(vrs, out)
         }
+    }
+
+    /// Every check of a Get of Reals, for all but the common case.
+    fn prepare_get_real(&mut self, vrs: &[u32]) -> Result<(), Status> {
+        self.require(Op::Get)?;
+        self.prepare_get(VarType::Real, vrs)
+    }
+
+    /// Reads the Real variables of `vrs` (checked by the caller) into `out`;
+    /// whether every value is finite. `state_only`: every output among them
+    /// follows from the state alone.
+    #[inline(always)]
+    fn read_real(&self, vrs: &[u32], out: &mut [f64], state_only: bool) -> bool {
         let m = &self.model;
         let sim = m.sim.as_ref();
         // Never a non-finite value with Ok: Σ x·0 is 0 for finite values and
         // NaN otherwise (a few instructions over what is returned, nothing
-        // recomputed).
+        // recomputed; as in get_real).
         let mut finite = 0.0;
         // Worked out on the first output read, for all.
         let mut outputs = None;
         for (out, &vr) in out.iter_mut().zip(vrs) {
-            *out = match self.slots.get(vr) {
-                Slot::Output { field, .. } => sim
-                    .and_then(|s| {
-                        let o = *outputs.get_or_insert_with(|| M::outputs(s, state_only));
-                        M::output_of(o, field)
-                    })
+            *out = match self.slots.place(vr) {
+                Place::Output { index, .. } => match sim {
+                    Some(s) => M::output_at(
+                        outputs.get_or_insert_with(|| M::outputs(s, state_only)),
+                        index,
+                    ),
+                    None => f64::NAN,
+                },
+                Place::Input(i) => M::input_at(&m.inputs, i),
+                Place::Time => sim.map_or(m.start_time, M::time),
+                Place::Parameter(p) => {
+                    M::parameter(&m.params, M::table()[p].field).unwrap_or(f64::NAN)
+                }
+                Place::Calculated(p) => sim
+                    .and_then(|s| M::calculated(s, M::table()[p].field))
                     .unwrap_or(f64::NAN),
-                Slot::Input(i) => M::input_at(&m.inputs, i),
-                Slot::Time => sim.map_or(m.start_time, M::time),
-                Slot::Parameter(f) => M::parameter(&m.params, f).unwrap_or(f64::NAN),
-                Slot::Calculated(f) => sim.and_then(|s| M::calculated(s, f)).unwrap_or(f64::NAN),
-                Slot::Other => unreachable!("prepare_get admits Real variables only"),
+                Place::Other => unreachable!("the slots or prepare_get admit Real variables only"),
             };
             finite += *out * 0.0;
         }
-        if !finite.is_finite() {
-            return self.non_finite_value(vrs, out);
-        }
-        Status::Ok
+        finite == 0.0
     }
 
     /// The error of [`Instance::get_real`] for a value that is not finite,
@@ -926,27 +994,42 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2SetRealInputDerivatives: order 1 only, inputs only.
+    #[inline(always)]
     pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        // The common case in one pass, into a copy of the rates that replaces
+        // them only if every value passes (else the general path names it).
+        if self.fast.rates.contains(self.model.state) {
+            let mut rates = self.model.rates;
+            let all_good = vrs
+                .iter()
+                .zip(orders)
+                .zip(values)
+                .all(|((&vr, &order), &x)| match self.slots.input(vr) {
+                    Some(i) if order == 1 && x.is_finite() => {
+                        *M::input_at_mut(&mut rates, i) = x;
+                        true
+                    }
+                    _ => false,
+                });
+            if all_good {
+                self.model.rates = rates;
+                return Status::Ok;
+            }
+        }
+        self.set_input_derivatives_checked(vrs, orders, values)
+    }
+
+    /// [`Instance::set_input_derivatives`] but for the common case: every
+    /// check, and its message.
+    #[inline(never)]
+    fn set_input_derivatives_checked(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Status {
         if let Err(s) = self.require(Op::SetInputDerivatives) {
             return s;
-        }
-        // The common case in one pass, into a copy of the rates that replaces
-        // them only if every value passes (else the checks below name it).
-        let mut rates = self.model.rates;
-        let all_good = vrs
-            .iter()
-            .zip(orders)
-            .zip(values)
-            .all(|((&vr, &order), &x)| match self.slots.get(vr) {
-                Slot::Input(i) if order == 1 && x.is_finite() => {
-                    *M::input_at_mut(&mut rates, i) = x;
-                    true
-                }
-                _ => false,
-            });
-        if all_good {
-            self.model.rates = rates;
-            return Status::Ok;
         }
         // Every value is checked before any is applied.
         for ((&vr, &order), &x) in vrs.iter().zip(orders).zip(values) {

@@ -126,13 +126,18 @@ pub trait Model: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// The outputs now: at least those that follow from the state if
     /// `state_only`, else all.
     fn outputs(sim: &Self::Sim, state_only: bool) -> Self::Outputs<'_>;
-    /// The value of an output field among `o`; `None` for other fields.
-    fn output_of(o: Self::Outputs<'_>, field: Self::Field) -> Option<f64>;
+    /// The number of an output field among the outputs; `None` for other
+    /// fields. The shell asks once per variable (`super::slots`), so that a
+    /// Get reads output number `i` without matching a field per value.
+    fn output_index(field: Self::Field) -> Option<usize>;
+    /// Output number `i` among `o` (`i` from [`Model::output_index`]).
+    fn output_at(o: &Self::Outputs<'_>, i: usize) -> f64;
 
     /// The value of an output field now; `None` for other fields.
     #[inline]
     fn output(sim: &Self::Sim, field: Self::Field) -> Option<f64> {
-        Self::output_of(Self::outputs(sim, Self::from_state(field)), field)
+        Self::output_index(field)
+            .map(|i| Self::output_at(&Self::outputs(sim, Self::from_state(field)), i))
     }
     /// The value of a calculated parameter.
     fn calculated(sim: &Self::Sim, field: Self::Field) -> Option<f64>;
