@@ -39,7 +39,10 @@ unsafe impl Send for SendPtr {}
 
 /// Runs `f` on the instance behind `c`, catching panics; `func` names the
 /// function in messages. The reference to the instance lives only during
-/// `f`, so callbacks into the master may come between two calls.
+/// `f`, so callbacks into the master may come between two calls. Inlined
+/// into each exported function, with `f`: a Set or Get of a controller's
+/// loop is then one function, without a call per layer.
+#[inline(always)]
 pub unsafe fn borrow<M: Model, R>(
     c: *mut c_void,
     func: &'static str,
@@ -52,16 +55,32 @@ pub unsafe fn borrow<M: Model, R>(
     inst.begin(func);
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(r) => r,
-        Err(payload) => {
-            let what = panic_text(payload.as_ref());
-            // The logger is the master's code: never let a second panic out.
-            let _ = catch_unwind(AssertUnwindSafe(|| inst.panicked(&what)));
-            Err(Status::Error)
-        }
+        Err(payload) => caught(inst, payload),
     }
 }
 
+/// What [`borrow`] does with a caught panic, out of the way of every call.
+#[cold]
+#[inline(never)]
+fn caught<M: Model, R>(
+    inst: &mut Instance<M>,
+    payload: Box<dyn std::any::Any + Send>,
+) -> Result<R, Status> {
+    let what = panic_text(payload.as_ref());
+    // The logger is the master's code: never let a second panic out.
+    let _ = catch_unwind(AssertUnwindSafe(|| inst.panicked(&what)));
+    Err(Status::Error)
+}
+
+/// The error of a NULL array with n > 0, naming the argument.
+#[cold]
+#[inline(never)]
+fn null_array<M: Model>(inst: &mut Instance<M>, arg: &str, n: usize) -> Status {
+    inst.error(format!("argument {arg} is NULL but n = {n}"))
+}
+
 /// [`borrow`] for a call that answers with a status.
+#[inline(always)]
 pub unsafe fn with_instance<M: Model>(
     c: *mut c_void,
     func: &'static str,
@@ -71,6 +90,7 @@ pub unsafe fn with_instance<M: Model>(
 }
 
 /// A slice from a C array, or an error naming the argument.
+#[inline(always)]
 pub unsafe fn slice<'a, T, M: Model>(
     inst: &mut Instance<M>,
     arg: &str,
@@ -80,12 +100,13 @@ pub unsafe fn slice<'a, T, M: Model>(
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
-        Err(inst.error(format!("argument {arg} is NULL but n = {n}")))
+        Err(null_array(inst, arg, n))
     } else {
         Ok(std::slice::from_raw_parts(p, n))
     }
 }
 
+#[inline(always)]
 pub unsafe fn slice_mut<'a, T, M: Model>(
     inst: &mut Instance<M>,
     arg: &str,
@@ -95,7 +116,7 @@ pub unsafe fn slice_mut<'a, T, M: Model>(
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
-        Err(inst.error(format!("argument {arg} is NULL but n = {n}")))
+        Err(null_array(inst, arg, n))
     } else {
         Ok(std::slice::from_raw_parts_mut(p, n))
     }

@@ -24,6 +24,7 @@ use lambda_arm::{function_name, tri};
 use super::Model;
 
 /// The instance behind `c` for `f`, answered as an fmi2Status.
+#[inline(always)]
 unsafe fn call(
     c: fmi2Component,
     func: &'static str,

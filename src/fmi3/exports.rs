@@ -25,6 +25,7 @@ use lambda_arm::{function_name, tri};
 use super::Model;
 
 /// The instance behind `instance` for `f`, answered as an fmi3Status.
+#[inline(always)]
 unsafe fn call(
     instance: fmi3Instance,
     func: &'static str,
