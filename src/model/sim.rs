@@ -574,10 +574,12 @@ impl Simulator {
         let cell = &self.state_outputs.0;
         if cell.get().is_none() {
             // set() inlines, where get_or_init's out-of-line initializer
-            // copied the 350-byte outputs twice on their way into the cell.
-            let _ = cell.set(self.compute_state_outputs());
+            // copied the 350-byte outputs twice on their way into the cell;
+            // and from what cannot reach the cell, the outputs are built in
+            // it rather than copied there.
+            let _ = cell.set(state_outputs_of(&self.params, &self.state, &self.here.0));
         }
-        cell.get_or_init(|| self.compute_state_outputs())
+        cell.get_or_init(|| state_outputs_of(&self.params, &self.state, &self.here.0))
     }
     /// The λ set that holds the initial posture at rest (the uniform
     /// co-contraction set when none does: see [`Simulator::equilibrium_error`]).
@@ -1030,26 +1032,6 @@ impl Simulator {
         d
     }
 
-    fn compute_state_outputs(&self) -> Outputs {
-        let p = &self.params;
-        let s = &self.state;
-        let k = &self.here.0;
-        let hand = arm::hand_kinematics_with(p, &k.trig, s.qd);
-        let j = hand.jacobian;
-        let mut o = Outputs {
-            angle: s.q,
-            angular_velocity: s.qd,
-            torque: k.torque,
-            hand: hand.position,
-            muscle_length: k.kin.length,
-            muscle_velocity: k.kin.velocity,
-            muscle_force: k.muscle_force,
-            ..Outputs::default()
-        };
-        o.hand_velocity = j.map(|row| row[0] * s.qd[0] + row[1] * s.qd[1]);
-        o
-    }
-
     fn compute_outputs(&self) -> Outputs {
         let p = &self.params;
         let s = self.state;
@@ -1096,6 +1078,26 @@ impl Simulator {
         }
         o
     }
+}
+
+/// The outputs that follow from the state `s` alone, `k` its kinetics
+/// ([`Simulator::state_outputs`]).
+#[inline(always)]
+fn state_outputs_of(p: &Parameters, s: &State, k: &Kinetics) -> Outputs {
+    let hand = arm::hand_kinematics_with(p, &k.trig, s.qd);
+    let j = hand.jacobian;
+    let mut o = Outputs {
+        angle: s.q,
+        angular_velocity: s.qd,
+        torque: k.torque,
+        hand: hand.position,
+        muscle_length: k.kin.length,
+        muscle_velocity: k.kin.velocity,
+        muscle_force: k.muscle_force,
+        ..Outputs::default()
+    };
+    o.hand_velocity = j.map(|row| row[0] * s.qd[0] + row[1] * s.qd[1]);
+    o
 }
 
 /// The kinetics of state `s`.
