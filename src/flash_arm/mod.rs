@@ -96,18 +96,23 @@ impl Model for FlashArm {
         *sim.inputs()
     }
 
-    // The Flash arm's outputs are one cheap evaluation: worked out whole,
-    // once per Get.
+    // The Flash arm's outputs are one cheap evaluation: worked out whole
+    // (or, for a Get of outputs that need no dynamics, without it), once
+    // per Get.
     type Outputs<'a> = Outputs;
 
     #[inline]
-    fn from_state(_field: Field) -> bool {
-        false
+    fn from_state(field: Field) -> bool {
+        matches!(field, Field::Arm(a) if a.from_state())
     }
 
     #[inline]
-    fn outputs(sim: &Simulator, _state_only: bool) -> Outputs {
-        sim.outputs()
+    fn outputs(sim: &Simulator, state_only: bool) -> Outputs {
+        if state_only {
+            sim.state_outputs()
+        } else {
+            sim.outputs()
+        }
     }
 
     #[inline]

@@ -195,24 +195,40 @@ impl Simulator {
         self.evaluate(s, u).0
     }
 
-    /// The outputs at the current time, from the state, its derivative and
-    /// the inputs held now.
-    pub fn outputs(&self) -> Outputs {
+    /// The outputs that follow from the state and the inputs held now,
+    /// without the dynamics: angles, angular velocities, torques, the hand's
+    /// position and velocity. The accelerations are zero. Cheaper than
+    /// [`Simulator::outputs`], and equal to it in these fields.
+    pub fn state_outputs(&self) -> Outputs {
         let p = &self.params;
         let s = self.state;
-        let (d, torque) = self.evaluate(&s, &self.inputs);
         let j = arm::jacobian(p, s.q);
-        let jdqd = arm::jacobian_dot_qdot(p, s.q, s.qd);
         let mut o = Outputs {
             angle: s.q,
             angular_velocity: s.qd,
-            angular_acceleration: d.qd,
-            torque,
+            torque: joint_torque(p, &self.inputs, s.q, s.qd),
             hand: arm::hand_position(p, s.q),
             ..Outputs::default()
         };
         for r in 0..2 {
             o.hand_velocity[r] = j[r][0] * s.qd[0] + j[r][1] * s.qd[1];
+        }
+        o
+    }
+
+    /// The outputs at the current time, from the state, its derivative and
+    /// the inputs held now.
+    pub fn outputs(&self) -> Outputs {
+        let p = &self.params;
+        let s = self.state;
+        let (d, _) = self.evaluate(&s, &self.inputs);
+        let j = arm::jacobian(p, s.q);
+        let jdqd = arm::jacobian_dot_qdot(p, s.q, s.qd);
+        let mut o = Outputs {
+            angular_acceleration: d.qd,
+            ..self.state_outputs()
+        };
+        for r in 0..2 {
             o.hand_acceleration[r] = j[r][0] * d.qd[0] + j[r][1] * d.qd[1] + jdqd[r];
         }
         o
