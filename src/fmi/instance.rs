@@ -733,7 +733,7 @@ impl<M: Model> Instance<M> {
     /// general path then checks (and names) it the same way.
     #[inline(always)]
     fn set_inputs_at_once(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Option<Status> {
-        if t != VarType::Real || !self.fast.set.contains(self.model.state) {
+        if t != VarType::Real || !self.fast.set.holds(self.model.state) {
             return None;
         }
         let mut inputs = self.model.inputs;
@@ -872,7 +872,7 @@ impl<M: Model> Instance<M> {
         // intermediate update, every Real variable may be read: one look at
         // the slots is the whole check, and tells whether every output asked
         // for follows from the state alone.
-        let fast = self.model.sim.is_some() && self.fast.get.contains(self.model.state);
+        let fast = self.model.sim.is_some() && self.fast.get.holds(self.model.state);
         let reads = if fast {
             self.slots.reads(vrs)
         } else {
@@ -998,7 +998,7 @@ impl<M: Model> Instance<M> {
     pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
         // The common case in one pass, into a copy of the rates that replaces
         // them only if every value passes (else the general path names it).
-        if self.fast.rates.contains(self.model.state) {
+        if self.fast.rates.holds(self.model.state) {
             let mut rates = self.model.rates;
             let all_good = vrs
                 .iter()

@@ -223,7 +223,10 @@ impl<M: Model> Slots<M> {
     /// The input number of `vr`, if it is an input's.
     #[inline(always)]
     pub fn input(&self, vr: u32) -> Option<usize> {
-        self.get(vr).input(M::INPUT_COUNT)
+        match self.by_vr.get(vr as usize) {
+            Some(s) => s.input(M::INPUT_COUNT),
+            None => None,
+        }
     }
 
     /// The input number of `vr` if it is an input's and `x` may be its

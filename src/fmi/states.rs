@@ -67,6 +67,13 @@ impl State {
         self.0 & other.0 == other.0 && other.0 != 0
     }
 
+    /// [`State::contains`] for a single state: one bit test (for the
+    /// checks of every Set and Get).
+    #[inline(always)]
+    pub const fn holds(self, state: State) -> bool {
+        self.0 & state.0 != 0
+    }
+
     /// The code of a single state in a serialized FMU state.
     pub fn code(self) -> u8 {
         self.0.trailing_zeros() as u8
@@ -180,6 +187,21 @@ impl Rules {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn holds_is_contains_for_every_single_state() {
+        let masks = [
+            State::NONE,
+            State::STEP_MODE,
+            State::INSTANTIATED.or(State::TERMINATED),
+            State::ALL.iter().fold(State::NONE, |m, s| m.or(*s)),
+        ];
+        for m in masks {
+            for s in State::ALL.iter().chain([&State::NONE]) {
+                assert_eq!(m.holds(*s), m.contains(*s), "{m:?} {s:?}");
+            }
+        }
+    }
 
     #[test]
     fn codes_round_trip_and_keep_the_fmi2_numbers() {
