@@ -203,17 +203,14 @@ impl Simulator {
         let p = &self.params;
         let s = self.state;
         let j = arm::jacobian(p, s.q);
-        let mut o = Outputs {
+        Outputs {
             angle: s.q,
             angular_velocity: s.qd,
             torque: joint_torque(p, &self.inputs, s.q, s.qd),
             hand: arm::hand_position(p, s.q),
+            hand_velocity: j.map(|row| row[0] * s.qd[0] + row[1] * s.qd[1]),
             ..Outputs::default()
-        };
-        for r in 0..2 {
-            o.hand_velocity[r] = j[r][0] * s.qd[0] + j[r][1] * s.qd[1];
         }
-        o
     }
 
     /// The outputs at the current time, from the state, its derivative and
