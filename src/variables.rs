@@ -896,6 +896,90 @@ pub fn non_default_parameters(p: &Parameters) -> Vec<(&'static Variable, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi::Model;
+
+    /// Outputs whose every value is its own: field k, element j holds
+    /// 100 k + j.
+    fn numbered_outputs() -> Outputs {
+        let mut o = Outputs::default();
+        let fields: [&mut [f64]; 14] = [
+            &mut o.angle,
+            &mut o.angular_velocity,
+            &mut o.angular_acceleration,
+            &mut o.torque,
+            &mut o.hand,
+            &mut o.hand_velocity,
+            &mut o.hand_acceleration,
+            &mut o.hand_force,
+            &mut o.hand_force_derivative,
+            &mut o.hand_force_second_derivative,
+            &mut o.muscle_length,
+            &mut o.muscle_velocity,
+            &mut o.muscle_activation,
+            &mut o.muscle_force,
+        ];
+        for (k, f) in fields.into_iter().enumerate() {
+            for (j, x) in f.iter_mut().enumerate() {
+                *x = (100 * k + j) as f64;
+            }
+        }
+        o
+    }
+
+    /// The output numbers read every output from the field its variable
+    /// names (the reading by field written out, as it was before outputs
+    /// were numbered), and no two outputs share a number.
+    #[test]
+    fn every_output_is_read_from_its_own_field() {
+        let o = numbered_outputs();
+        let mut numbers = Vec::new();
+        for v in LambdaArm::table() {
+            let by_field = match v.field {
+                Field::Arm(ArmOutput::Angle(j)) => o.angle[j],
+                Field::Arm(ArmOutput::AngularVelocity(j)) => o.angular_velocity[j],
+                Field::Arm(ArmOutput::AngularAcceleration(j)) => o.angular_acceleration[j],
+                Field::Arm(ArmOutput::Torque(j)) => o.torque[j],
+                Field::Arm(ArmOutput::Hand(k)) => o.hand[k],
+                Field::Arm(ArmOutput::HandVelocity(k)) => o.hand_velocity[k],
+                Field::Arm(ArmOutput::HandAcceleration(k)) => o.hand_acceleration[k],
+                Field::HandForce(k) => o.hand_force[k],
+                Field::HandForceDerivative(k) => o.hand_force_derivative[k],
+                Field::HandForceSecondDerivative(k) => o.hand_force_second_derivative[k],
+                Field::MuscleLength(i) => o.muscle_length[i],
+                Field::MuscleVelocity(i) => o.muscle_velocity[i],
+                Field::MuscleActivation(i) => o.muscle_activation[i],
+                Field::MuscleForce(i) => o.muscle_force[i],
+                _ => {
+                    assert_eq!(output_index(v.field), None, "{}", v.name);
+                    assert_ne!(v.causality, Causality::Output, "{}", v.name);
+                    continue;
+                }
+            };
+            assert_eq!(v.causality, Causality::Output, "{}", v.name);
+            assert_eq!(output_value(&o, v.field), Some(by_field), "{}", v.name);
+            numbers.push(output_index(v.field).unwrap());
+        }
+        let count = numbers.len();
+        numbers.sort();
+        numbers.dedup();
+        assert_eq!(numbers.len(), count);
+        assert!(output_at(&o, count).is_nan());
+        // FlashArm's kinematic outputs by the same numbers.
+        let f = crate::model::flash::Outputs {
+            angle: o.angle,
+            angular_velocity: o.angular_velocity,
+            angular_acceleration: o.angular_acceleration,
+            torque: o.torque,
+            hand: o.hand,
+            hand_velocity: o.hand_velocity,
+            hand_acceleration: o.hand_acceleration,
+        };
+        for n in 0..ArmOutput::COUNT {
+            assert_eq!(f.kinematic_at(n), o.kinematic_at(n));
+            assert_eq!(output_at(&o, n), o.kinematic_at(n));
+        }
+        assert!(f.kinematic_at(ArmOutput::COUNT).is_nan());
+    }
 
     #[test]
     fn a_parameter_is_set_by_its_fmi_name() {
