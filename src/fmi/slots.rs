@@ -158,6 +158,9 @@ impl<M: Model> Slots<M> {
     /// without a number (a model's bug, found by its first instantiation
     /// in any test).
     pub fn new() -> Slots<M> {
+        // Every other kind's slot is at least 1 << KIND_SHIFT: no input
+        // number may reach it.
+        assert!(M::INPUT_COUNT <= NUMBER as usize, "too many inputs");
         let table = M::table();
         let len = table.iter().map(|v| v.value_reference as usize + 1).max();
         let mut by_vr = vec![Slot::OTHER; len.unwrap_or(0)];
