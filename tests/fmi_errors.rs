@@ -99,6 +99,31 @@ fn a_refused_array_call_applies_nothing() {
 }
 
 #[test]
+fn a_refused_input_derivatives_call_applies_nothing() {
+    let mut inst = running("atomic-rates");
+    let (del, pec) = (vr("deltoid.lambda"), vr("pectoralis.lambda"));
+    inst.set_real_input_derivatives(&[del], 1, &[0.1]).unwrap();
+    // The first rate is fine, the second is not: neither is applied, and
+    // the rate set before stays.
+    expect_error(
+        inst.set_real_input_derivatives(&[pec, del], 1, &[0.2, f64::NAN]),
+        &["deltoid.lambda", "NaN", "not finite"],
+    );
+    expect_error(
+        inst.set_real_input_derivatives(&[pec, 123_456], 1, &[0.2, 0.0]),
+        &["123456"],
+    );
+    let mut reference = running("atomic-rates-ref");
+    reference
+        .set_real_input_derivatives(&[del], 1, &[0.1])
+        .unwrap();
+    assert_eq!(
+        bits(&run(&mut inst, 0.0, 0.01, 3)),
+        bits(&run(&mut reference, 0.0, 0.01, 3))
+    );
+}
+
+#[test]
 fn unknown_value_references_are_named() {
     let mut inst = running("unknown");
     expect_error(
