@@ -1082,12 +1082,14 @@ impl<M: Model> Instance<M> {
             Some(sim) => M::time(sim),
             None => return Err(self.error("no simulation is running")),
         };
-        if !current.is_finite() || !same_time(current, now) {
+        if !(current.abs() < f64::INFINITY) || !same_time(current, now) {
             return Err(self.error(format!(
                 "currentCommunicationPoint = {current} differs from the current time {now}"
             )));
         }
-        if !(h > 0.0 && h.is_finite()) {
+        // Two comparisons (`h.is_finite()` compiled to two dozen integer
+        // instructions here).
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Err(self.error(format!(
                 "communicationStepSize = {h} must be positive and finite"
             )));

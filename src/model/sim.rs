@@ -676,12 +676,20 @@ impl Simulator {
     ///
     /// On divergence the simulator keeps the last good sub-step (time, state,
     /// history and inputs consistent with it) and returns an error.
+    #[inline]
     pub fn advance(&mut self, h: f64) -> Result<(), SimError> {
         #[cfg(target_arch = "x86_64")]
         if wide_vectors() {
             // SAFETY: the CPU has every feature `advance_wide` is built for.
             return unsafe { self.advance_wide(h) };
         }
+        self.advance_narrow(h)
+    }
+
+    /// [`Simulator::advance`] with the baseline instruction set (out of
+    /// line, so that the dispatch above is all a wide step pays for it).
+    #[inline(never)]
+    fn advance_narrow(&mut self, h: f64) -> Result<(), SimError> {
         self.advance_here::<false>(h)
     }
 
@@ -708,7 +716,9 @@ impl Simulator {
     /// with the functions of the inner loop (`WIDE`: the AVX2 and FMA one).
     #[inline(always)]
     fn advance_here<const WIDE: bool>(&mut self, h: f64) -> Result<(), SimError> {
-        if !(h > 0.0 && h.is_finite()) {
+        // Two comparisons (`h.is_finite()` here compiled to two dozen
+        // integer instructions).
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Ok(());
         }
         let dt = self.params.integration_step;
