@@ -560,3 +560,145 @@ fn without_a_mark_nothing_is_taken_back() {
     assert!(!sim.undo_to_mark());
     assert_eq!(bytes_of(&sim), bytes_of(&after));
 }
+
+/// Step sizes and a delay in powers of two, so that the delayed time t − d
+/// of every query is exactly a sample's: where the line a mark keeps
+/// untrimmed interpolates with u = 1 and the trimmed one returns its first
+/// sample. Isometric too: joints at rest give muscle velocities of −0
+/// (both moment arms negative), the one place the two differ in a bit.
+fn exact_delay_params(isometric: bool) -> Parameters {
+    let mut p = Parameters {
+        integration_step: 2f64.powi(-10),
+        ..Parameters::default()
+    };
+    p.law.reflex_delay = 32.0 * p.integration_step;
+    p.isometric.enabled = isometric;
+    p
+}
+
+/// A marked step shorter than the delay line defers the line's trimming;
+/// one much longer trims it when the line grows to twice its length
+/// (keeping the marked samples it drops). Either way the simulator reads
+/// the same as an unmarked twin at every point: the outputs (which query
+/// the line) bit for bit, a copy and the serialized bytes; after
+/// `drop_mark` it equals the twin, line and all, and goes on alike; after
+/// `undo_to_mark` it equals the simulator at the mark.
+#[test]
+fn a_marked_steps_deferred_trimming_changes_nothing_it_can_show() {
+    let cases = [
+        (Parameters::default(), false),
+        (exact_delay_params(false), false),
+        (exact_delay_params(true), true),
+    ];
+    for (p, isometric) in cases {
+        let step = p.integration_step;
+        // As `moving`, in steps of the integration step.
+        let mut start = Simulator::new(&p, &default_inputs(&p), 0.0).unwrap();
+        let mut u = *start.inputs();
+        u.lambda[0] -= 0.004;
+        u.lambda[3] += 0.002;
+        start.set_inputs(&u);
+        for _ in 0..200 {
+            start.set_input_rates(&InputRates {
+                lambda: [0.01, 0.0, -0.02, 0.0, 0.005, 0.0],
+                hand_force: [0.5, -0.2],
+            });
+            start.advance(step).unwrap();
+        }
+        let line_at_mark = start.history().len();
+        if p.integration_step == exact_delay_params(false).integration_step {
+            let t_minus_d = start.time() - p.law.reflex_delay;
+            assert_eq!(start.history().front().unwrap().time, t_minus_d);
+        }
+        if isometric {
+            let last = start.history().back().unwrap();
+            assert!(
+                last.velocity
+                    .iter()
+                    .any(|v| v.to_bits() == (-0.0f64).to_bits()),
+                "{:?}",
+                last.velocity
+            );
+        }
+        // A tenth of the line (deferred all along), and ten times it (the
+        // trimming catches up, more than once).
+        for substeps in [line_at_mark / 10, 10 * line_at_mark] {
+            let what = format!(
+                "isometric {isometric}, delay {}, {substeps} steps",
+                p.law.reflex_delay
+            );
+            let mut marked = start.clone();
+            let mut twin = start.clone();
+            marked.mark_step_start();
+            let mut u = *start.inputs();
+            let mut longest = 0;
+            for k in 0..substeps {
+                if k % 7 == 3 {
+                    u.lambda[k % MUSCLE_COUNT] += 0.001;
+                }
+                for sim in [&mut marked, &mut twin] {
+                    sim.set_inputs(&u);
+                    sim.advance(step).unwrap();
+                }
+                longest = longest.max(marked.history().len());
+                assert_eq!(marked.outputs(), twin.outputs(), "{what}: step {k}");
+                assert_eq!(bytes_of(&marked), bytes_of(&twin), "{what}: step {k}");
+            }
+            assert!(marked.is_marked());
+            assert_eq!(marked.clone(), twin, "{what}: a copy starts unmarked");
+            if substeps < line_at_mark {
+                assert_eq!(
+                    marked.history().len(),
+                    line_at_mark + substeps,
+                    "{what}: nothing was trimmed while marked"
+                );
+            } else {
+                assert!(
+                    marked.history().front().unwrap().time > start.time(),
+                    "{what}: every sample from before the mark was dropped"
+                );
+                assert!(
+                    longest <= 2 * line_at_mark + 3,
+                    "{what}: the line grew to {longest} samples, from {line_at_mark}"
+                );
+            }
+            marked.drop_mark();
+            assert!(!marked.is_marked());
+            assert_eq!(marked, twin, "{what}: after drop_mark");
+            assert_eq!(marked.history(), twin.history(), "{what}");
+            continue_alike(&mut marked, &mut twin);
+
+            // The same step taken back.
+            let mut back = start.clone();
+            back.mark_step_start();
+            for k in 0..substeps {
+                let mut v = *back.inputs();
+                v.lambda[k % MUSCLE_COUNT] += 0.0005;
+                back.set_inputs(&v);
+                back.advance(step).unwrap();
+            }
+            assert!(back.undo_to_mark());
+            assert_eq!(back, start, "{what}: undone");
+            assert_eq!(bytes_of(&back), bytes_of(&start), "{what}: undone");
+            let mut copy = start.clone();
+            continue_alike(&mut back, &mut copy);
+
+            // A mark made over one (its deferred trimming done first) takes
+            // back to itself.
+            let mut remarked = start.clone();
+            remarked.mark_step_start();
+            for _ in 0..substeps {
+                remarked.advance(step).unwrap();
+            }
+            let at_second_mark = remarked.clone();
+            remarked.mark_step_start();
+            assert_eq!(remarked, at_second_mark, "{what}");
+            remarked.advance(3.0 * step).unwrap();
+            assert!(remarked.undo_to_mark());
+            assert_eq!(
+                remarked, at_second_mark,
+                "{what}: undone to the second mark"
+            );
+        }
+    }
+}

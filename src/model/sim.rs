@@ -471,7 +471,7 @@ fn initial_equilibrium(
 }
 
 /// A running simulation of the arm.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Simulator {
     params: Parameters,
     paths: MusclePaths,
@@ -497,6 +497,33 @@ pub struct Simulator {
     heun_steps: Derived<u64>,
     /// Where the step that can be taken back started, if one is marked.
     mark: StepMark<Marked>,
+}
+
+/// A copy starts unmarked, so its delay line is trimmed as an unmarked
+/// simulator's (a marked one's trimming waits for the mark to go).
+impl Clone for Simulator {
+    fn clone(&self) -> Simulator {
+        let mut copy = Simulator {
+            params: self.params.clone(),
+            paths: self.paths,
+            time: self.time,
+            inputs: self.inputs,
+            rates: self.rates,
+            state: self.state,
+            history: self.history.clone(),
+            previous: self.previous,
+            equilibrium_lambda: self.equilibrium_lambda,
+            equilibrium_error: self.equilibrium_error.clone(),
+            here: self.here.clone(),
+            drive: self.drive.clone(),
+            state_outputs: self.state_outputs.clone(),
+            outputs: self.outputs.clone(),
+            heun_steps: self.heun_steps.clone(),
+            mark: StepMark::default(),
+        };
+        copy.trim_history();
+        copy
+    }
 }
 
 impl Simulator {
@@ -1180,9 +1207,24 @@ impl Simulator {
         });
         // Keep one sample at or before the oldest time any later query needs.
         let oldest_needed = self.time - self.params.law.reflex_delay;
-        if self.mark.0.kept_samples > 0 {
+        let longest = self.mark.0.longest_untrimmed;
+        if longest > 0 {
+            // Marked: the trimming waits for the mark to go (see `Marked`)
+            // unless the line has grown long.
+            if self.history.len() <= longest {
+                return;
+            }
             self.mark.0.drop_front(&mut self.history, oldest_needed);
         }
+        while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
+            self.history.pop_front();
+        }
+    }
+
+    /// [`Simulator::record_history`]'s trimming of the line's front, caught
+    /// up at once (after a marked step's deferred trimming).
+    fn trim_history(&mut self) {
+        let oldest_needed = self.time - self.params.law.reflex_delay;
         while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
             self.history.pop_front();
         }
@@ -1295,14 +1337,37 @@ impl Simulator {
 /// What a step changes, kept at its start so that it can be taken back
 /// ([`Simulator::mark_step_start`]). The parameters, the muscle paths and the
 /// equilibrium set never change in a step; the delay line changes only at
-/// its ends, so the mark keeps its changes rather than a copy: the samples
-/// dropped from its front since (in a buffer kept from mark to mark, so that
-/// marking allocates nothing once it has held a step's worth) and how many
-/// of the marked line's samples are still in front of the ones pushed since.
+/// its ends, so the mark keeps no copy of it: how many samples it held, the
+/// pushed ones being truncated on undo.
+///
+/// While marked, the line's trimming waits: the samples it would drop stay
+/// in front until the mark goes ([`Simulator::drop_mark`] trims them with
+/// the same condition; it is monotone in time, so trimming once at the end
+/// drops exactly the samples trimming at each push would have). The queries
+/// in between get the same values bit for bit: [`Simulator::delayed`] finds
+/// the same pair of samples after older ones, but at a query exactly at the
+/// trimmed line's first sample, which it returns as it is where the longer
+/// line interpolates to it with u = 1. There the weights are exactly 0 and
+/// 1, so with finite samples (every sample's kinetics passed the finiteness
+/// check, restored ones the restore's) and non-zero lengths the length is
+/// the sample's; the velocity is too but for the sign of a zero, which
+/// λ* = l − λ + μ v cannot see (l − λ is never −0 for l ≠ −0). A long step
+/// grows the line past `longest_untrimmed` (about twice its length at the
+/// mark): then the trimming catches up, keeping the marked samples it
+/// drops in `dropped` (reserved at the mark: no allocation during a step).
 #[derive(Default)]
 struct Marked {
-    start: Option<MarkedStart>,
+    /// The start (meaningful while marked: written field by field over the
+    /// previous one, which saves building it apart and copying it in).
+    start: MarkedStart,
+    /// How many of the marked line's samples are still in front of the ones
+    /// pushed since.
     kept_samples: usize,
+    /// While marked (> 0: whether a step is marked), the longest the line
+    /// grows before its trimming catches up.
+    longest_untrimmed: usize,
+    /// The marked line's samples dropped since the mark, oldest first (a
+    /// buffer kept from mark to mark).
     dropped: Vec<Sample>,
 }
 
@@ -1315,6 +1380,22 @@ struct MarkedStart {
     state: State,
     previous: Option<Previous>,
     heun_steps: u64,
+}
+
+impl Default for MarkedStart {
+    fn default() -> MarkedStart {
+        MarkedStart {
+            time: 0.0,
+            inputs: Inputs {
+                lambda: [0.0; MUSCLE_COUNT],
+                hand_force: [0.0; 2],
+            },
+            rates: InputRates::default(),
+            state: State::default(),
+            previous: None,
+            heun_steps: 0,
+        }
+    }
 }
 
 impl Marked {
@@ -1342,35 +1423,47 @@ impl Simulator {
     /// exactly this point, whatever [`Simulator::set_inputs`],
     /// [`Simulator::set_input_rates`] and [`Simulator::advance`] did since. A
     /// new mark replaces the previous one; a copy of the simulator starts
-    /// unmarked.
+    /// unmarked. While marked, the delay line ([`Simulator::history`], `==`)
+    /// keeps in front the samples its trimming drops when the mark goes
+    /// (see `Marked`); a copy and the serialized bytes leave them out.
     pub fn mark_step_start(&mut self) {
+        if self.mark.0.longest_untrimmed > 0 {
+            self.trim_history();
+        }
+        let n = self.history.len();
         let m = &mut self.mark.0;
-        m.start = Some(MarkedStart {
-            time: self.time,
-            inputs: self.inputs,
-            rates: self.rates,
-            state: self.state,
-            previous: self.previous,
-            heun_steps: self.heun_steps.0,
-        });
-        m.kept_samples = self.history.len();
+        let start = &mut m.start;
+        start.time = self.time;
+        start.inputs = self.inputs;
+        start.rates = self.rates;
+        start.state = self.state;
+        start.previous = self.previous;
+        start.heun_steps = self.heun_steps.0;
+        m.kept_samples = n;
+        m.longest_untrimmed = 2 * n + 2;
         m.dropped.clear();
-        // At most the whole line can be dropped before the mark goes: no
-        // allocation during the step (none at all once the buffer is grown).
-        m.dropped.reserve(self.history.len());
+        // No allocation during the step (none at all once both have held
+        // a step's worth): the line grows to one past `longest_untrimmed`,
+        // and at most its marked samples are dropped.
+        if self.history.capacity() < 2 * n + 3 || m.dropped.capacity() < n {
+            self.history.reserve(n + 3);
+            m.dropped.reserve(n);
+        }
     }
 
-    /// Forgets the mark: the steps since stay.
+    /// Forgets the mark: the steps since stay (and the delay line's
+    /// deferred trimming is done).
     pub fn drop_mark(&mut self) {
         let m = &mut self.mark.0;
-        m.start = None;
         m.kept_samples = 0;
+        m.longest_untrimmed = 0;
         m.dropped.clear();
+        self.trim_history();
     }
 
     /// Whether a step start is marked.
     pub fn is_marked(&self) -> bool {
-        self.mark.0.start.is_some()
+        self.mark.0.longest_untrimmed > 0
     }
 
     /// Takes the simulator back to its mark and drops the mark: afterwards
@@ -1380,14 +1473,16 @@ impl Simulator {
     /// empty. `false`, and nothing changes, when no step is marked.
     pub fn undo_to_mark(&mut self) -> bool {
         let m = &mut self.mark.0;
-        let Some(start) = m.start.take() else {
+        if m.longest_untrimmed == 0 {
             return false;
-        };
+        }
+        let start = m.start;
         self.history.truncate(m.kept_samples);
         for sample in m.dropped.drain(..).rev() {
             self.history.push_front(sample);
         }
         m.kept_samples = 0;
+        m.longest_untrimmed = 0;
         self.time = start.time;
         self.inputs = start.inputs;
         self.rates = start.rates;
@@ -1399,6 +1494,16 @@ impl Simulator {
         self.state_outputs.0.take();
         self.outputs.0.take();
         true
+    }
+
+    /// How many samples in front of the delay line its trimming would drop
+    /// now (none but while a step is marked).
+    fn stale_samples(&self) -> usize {
+        let oldest_needed = self.time - self.params.law.reflex_delay;
+        let h = &self.history;
+        (1..h.len())
+            .take_while(|&k| h[k].time <= oldest_needed)
+            .count()
     }
 }
 
@@ -1523,8 +1628,10 @@ impl Simulator {
         put(out, &s.force);
         put(out, &s.force_rate);
         put(out, &self.equilibrium_lambda);
-        out.extend_from_slice(&(self.history.len() as u32).to_le_bytes());
-        for h in &self.history {
+        // Without the samples a marked step's trimming has yet to drop.
+        let stale = self.stale_samples();
+        out.extend_from_slice(&((self.history.len() - stale) as u32).to_le_bytes());
+        for h in self.history.range(stale..) {
             put(out, &[h.time]);
             put(out, &h.length);
             put(out, &h.velocity);
