@@ -1428,17 +1428,19 @@ impl Simulator {
     /// (see `Marked`); a copy and the serialized bytes leave them out.
     pub fn mark_step_start(&mut self) {
         if self.mark.0.longest_untrimmed > 0 {
-            self.trim_history();
+            self.trim_marked_history();
         }
+        #[cfg(target_arch = "x86_64")]
+        if wide_vectors() {
+            // SAFETY: the CPU has every feature `keep_start_wide` is built for.
+            unsafe { self.keep_start_wide() };
+        } else {
+            self.keep_start();
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.keep_start();
         let n = self.history.len();
         let m = &mut self.mark.0;
-        let start = &mut m.start;
-        start.time = self.time;
-        start.inputs = self.inputs;
-        start.rates = self.rates;
-        start.state = self.state;
-        start.previous = self.previous;
-        start.heun_steps = self.heun_steps.0;
         m.kept_samples = n;
         m.longest_untrimmed = 2 * n + 2;
         m.dropped.clear();
@@ -1446,9 +1448,44 @@ impl Simulator {
         // a step's worth): the line grows to one past `longest_untrimmed`,
         // and at most its marked samples are dropped.
         if self.history.capacity() < 2 * n + 3 || m.dropped.capacity() < n {
-            self.history.reserve(n + 3);
-            m.dropped.reserve(n);
+            self.reserve_for_mark(n);
         }
+    }
+
+    /// The mark's copy of what a step overwrites (half a kilobyte).
+    #[inline(always)]
+    fn keep_start(&mut self) {
+        let start = &mut self.mark.0.start;
+        start.time = self.time;
+        start.inputs = self.inputs;
+        start.rates = self.rates;
+        start.state = self.state;
+        start.previous = self.previous;
+        start.heun_steps = self.heun_steps.0;
+    }
+
+    /// [`Simulator::keep_start`] in the 32-byte moves of AVX, where the CPU
+    /// has them (as [`Simulator::advance`]): half the instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn keep_start_wide(&mut self) {
+        self.keep_start();
+    }
+
+    /// A mark made over another: its deferred trimming first.
+    #[cold]
+    #[inline(never)]
+    fn trim_marked_history(&mut self) {
+        self.trim_history();
+    }
+
+    /// Room for a marked step over a line of `n` samples (once: the
+    /// buffers are kept from mark to mark).
+    #[cold]
+    #[inline(never)]
+    fn reserve_for_mark(&mut self, n: usize) {
+        self.history.reserve(n + 3);
+        self.mark.0.dropped.reserve(n);
     }
 
     /// Forgets the mark: the steps since stay (and the delay line's
