@@ -711,6 +711,27 @@ fn an_undone_step_leaves_the_instance_as_before_it() {
     }
 }
 
+/// A whole step that diverges is taken back to its own start, not to what
+/// a planned step abandoned before it (an intermediate update that failed)
+/// kept: the inputs are the ones set for it.
+#[test]
+fn an_undone_step_ignores_an_abandoned_steps_start() {
+    use lambda_arm::fmi::Status;
+    let force = [vr("hand.external_force.x"), vr("hand.external_force.y")];
+    let mut a = Instance::<LambdaArm>::new("undo", None, false, &lambda_arm::fmi3::RULES);
+    assert_eq!(a.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(a.enter_initialization_mode(), Status::Ok);
+    assert_eq!(a.exit_initialization_mode(), Status::Ok);
+    assert_eq!(a.do_step(0.0, 0.01), Status::Ok);
+    let t = a.time();
+    let _abandoned = a.begin_step(t, 0.01).unwrap();
+    assert_eq!(a.set_real(&force, &[0.0, 2000.0]), Status::Ok);
+    let (sim, inputs) = (a.simulator().unwrap().clone(), a.inputs());
+    assert_eq!(a.do_step(t, 5.0), Status::Discard);
+    assert_eq!(a.inputs(), inputs);
+    assert_eq!(*a.simulator().unwrap(), sim);
+}
+
 #[test]
 fn event_mode_is_entered_only_when_the_master_uses_it() {
     let inst = Inst3::with(

@@ -105,9 +105,11 @@ pub struct IntermediateCall {
 /// return early (at or before `t`).
 pub type IntermediateUpdate = Box<dyn FnMut(&IntermediateCall) -> Option<f64> + Send>;
 
-/// What a step changes, kept to undo it: the simulator marks its own start
-/// ([`Model::mark_step_start`]: no copy of it), the instance keeps the rest
-/// (the parameters and the state machine state do not change during a step).
+/// What a step with intermediate updates changes besides its simulator,
+/// kept to undo it (the simulator marks its own start: no copy of it; the
+/// parameters and the state machine state do not change during a step). A
+/// whole step needs none of it: nothing but the simulator changes before
+/// it ends ([`Instance::advance`]).
 pub(crate) struct Before<M: Model> {
     inputs: M::Inputs,
     rates: M::Inputs,
@@ -116,11 +118,7 @@ pub(crate) struct Before<M: Model> {
 }
 
 impl<M: Model> Before<M> {
-    /// Marks the start of the step `m` is about to take.
-    fn mark(m: &mut ModelPart<M>) -> Before<M> {
-        if let Some(sim) = &mut m.sim {
-            M::mark_step_start(sim);
-        }
+    fn of(m: &ModelPart<M>) -> Before<M> {
         Before {
             inputs: m.inputs,
             rates: m.rates,
@@ -129,20 +127,11 @@ impl<M: Model> Before<M> {
         }
     }
 
-    /// Takes `m` back to the mark; `false`, and nothing changes, if its
-    /// simulator holds none.
-    fn undo(self, m: &mut ModelPart<M>) -> bool {
-        let Some(sim) = &mut m.sim else {
-            return false;
-        };
-        if !M::undo_to_mark(sim) {
-            return false;
-        }
+    fn restore(self, m: &mut ModelPart<M>) {
         m.inputs = self.inputs;
         m.rates = self.rates;
         m.last_successful_time = self.last_successful_time;
         m.last_step_status = self.last_step_status;
-        true
     }
 }
 
@@ -185,9 +174,9 @@ pub struct Instance<M: Model> {
     pub(crate) model: ModelPart<M>,
     /// Where each value reference's value lives, resolved once.
     slots: Slots<M>,
-    /// What the running step is undone to on divergence (FMI 3.0): made by
-    /// [`Instance::begin_step`], taken by [`Instance::finish_step`], so no
-    /// mark outlives the step it was made for.
+    /// What a running step with intermediate updates is undone to on
+    /// divergence besides its simulator (FMI 3.0): made by
+    /// [`Instance::begin_step`], taken by [`Instance::finish_step`].
     undo: Option<Before<M>>,
 }
 
@@ -1052,30 +1041,80 @@ impl<M: Model> Instance<M> {
 
     /// Advances the running simulator by `h` from the held inputs (ramping
     /// at their rates), without checks; the inputs afterwards are the ramps'
-    /// end values and the rates are zero.
-    pub(crate) fn advance(&mut self, h: f64) -> Result<(), StepError> {
+    /// end values and the rates are zero. A step that diverged and is to be
+    /// undone (`undo`) leaves the instance as it was: its simulator alone
+    /// is taken back.
+    #[inline]
+    pub(crate) fn advance(&mut self, h: f64, undo: bool) -> Result<(), StepError> {
         let m = &mut self.model;
         let sim = m.sim.as_mut().expect("check_step found a simulator");
         let result = M::step(sim, &m.inputs, &m.rates, h);
-        m.inputs = M::sim_inputs(sim);
-        m.rates = M::zero_inputs();
-        if result.is_ok() {
-            m.last_successful_time = M::time(sim);
-            m.last_step_status = Status::Ok;
+        match &result {
+            Ok(()) => {
+                m.inputs = M::sim_inputs(sim);
+                m.rates = M::zero_inputs();
+                m.last_successful_time = M::time(sim);
+                m.last_step_status = Status::Ok;
+            }
+            Err(StepError::Diverged { .. }) if undo => {}
+            Err(_) => {
+                m.inputs = M::sim_inputs(sim);
+                m.rates = M::zero_inputs();
+            }
         }
         result
     }
 
     /// fmi2DoStep / fmi3DoStep without intermediate updates.
     pub fn do_step(&mut self, current: f64, h: f64) -> Status {
-        match self.begin_step(current, h) {
-            Ok(plan) => self.run_step(plan),
-            Err(s) => s,
+        if let Err(s) = self.check_step(current, h) {
+            return s;
+        }
+        let undo = self.mark_step();
+        if undo {
+            // An earlier step's, left by a step abandoned in an intermediate
+            // update.
+            self.undo = None;
+        }
+        let result = self.advance(h, undo);
+        self.finish_step(result, undo)
+    }
+
+    /// With the version's undo rule, marks the simulator's start of the step
+    /// to take it back to on divergence; whether it did.
+    #[inline]
+    fn mark_step(&mut self) -> bool {
+        match self.rules.on_divergence {
+            OnDivergence::Undo => {
+                if let Some(sim) = &mut self.model.sim {
+                    M::mark_step_start(sim);
+                }
+                true
+            }
+            OnDivergence::KeepLastGood(_) => false,
         }
     }
 
+    /// Takes the step back to its mark: the simulator, and what a step with
+    /// intermediate updates changed besides; `false`, and nothing changes,
+    /// if the simulator holds no mark.
+    fn undo_step(&mut self) -> bool {
+        let before = self.undo.take();
+        let m = &mut self.model;
+        let Some(sim) = &mut m.sim else {
+            return false;
+        };
+        if !M::undo_to_mark(sim) {
+            return false;
+        }
+        if let Some(before) = before {
+            before.restore(m);
+        }
+        true
+    }
+
     /// After a step's simulation: Ok, or the version's answer to divergence
-    /// (`undo`: whether [`Instance::begin_step`] kept what to go back to, for
+    /// (`undo`: whether the simulator's start of the step was marked, for
     /// [`OnDivergence::Undo`]).
     pub(crate) fn finish_step(&mut self, result: Result<(), StepError>, undo: bool) -> Status {
         match result {
@@ -1090,8 +1129,7 @@ impl<M: Model> Instance<M> {
                 last_good_time,
                 what,
             }) => {
-                let before = if undo { self.undo.take() } else { None };
-                let undone = before.is_some_and(|before| before.undo(&mut self.model));
+                let undone = undo && self.undo_step();
                 let kept = if undone {
                     let m = &mut self.model;
                     m.last_step_status = Status::Discard;
@@ -1142,13 +1180,8 @@ impl<M: Model> Instance<M> {
     pub fn begin_step(&mut self, current: f64, h: f64) -> Result<StepPlan<M>, Status> {
         self.check_step(current, h)?;
         let dt = M::internal_step(&self.model.params);
-        let undo = match self.rules.on_divergence {
-            OnDivergence::Undo => {
-                self.undo = Some(Before::mark(&mut self.model));
-                true
-            }
-            OnDivergence::KeepLastGood(_) => false,
-        };
+        let undo = self.mark_step();
+        self.undo = undo.then(|| Before::of(&self.model));
         Ok(StepPlan {
             start: self.time(),
             h,
@@ -1157,13 +1190,6 @@ impl<M: Model> Instance<M> {
             undo,
             model: std::marker::PhantomData,
         })
-    }
-
-    /// The whole step at once: what fmi3DoStep does without intermediate
-    /// updates.
-    pub fn run_step(&mut self, plan: StepPlan<M>) -> Status {
-        let result = self.advance(plan.h);
-        self.finish_step(result, plan.undo)
     }
 
     /// One internal step of a planned step, ending at `end`: each input

@@ -217,58 +217,66 @@ pub unsafe fn do_step<M: Model>(
     h: f64,
     out: StepResults,
 ) -> fmi3Status {
-    let status = step::<M>(c, func, current, h, &out).unwrap_or_else(|s| s);
+    // Without a callback the whole step is this one call (each call into
+    // the instance costs its own checks and moves).
+    let whole = borrow::<M, _>(c, func, |inst| {
+        if out.event_handling_needed.is_null()
+            || out.terminate_simulation.is_null()
+            || out.early_return.is_null()
+            || out.last_successful_time.is_null()
+        {
+            return Err(null_step_result(inst, &out));
+        }
+        if inst.has_intermediate_update() {
+            return Ok(None);
+        }
+        let status = inst.do_step(current, h);
+        Ok(Some(results(&out, inst, status, false)))
+    });
+    let status = match whole {
+        Ok(Some(status)) => status,
+        Ok(None) => step_with_updates::<M>(c, func, current, h, &out).unwrap_or_else(|s| s),
+        Err(s) => s,
+    };
     to_c(status)
 }
 
-unsafe fn step<M: Model>(
+/// The out-arguments once the step has ended (the callback back with the
+/// instance, whatever happened).
+unsafe fn results<M: Model>(
+    out: &StepResults,
+    inst: &mut Instance<M>,
+    status: Status,
+    early_return: bool,
+) -> Status {
+    *out.event_handling_needed = false;
+    *out.terminate_simulation = false;
+    *out.early_return = early_return;
+    *out.last_successful_time = inst.time();
+    status
+}
+
+/// fmi3DoStep with the master's intermediate-update callback.
+#[inline(never)]
+unsafe fn step_with_updates<M: Model>(
     c: fmi3Instance,
     func: &'static str,
     current: f64,
     h: f64,
     out: &StepResults,
 ) -> Result<Status, Status> {
-    // The out-arguments once the step has ended (the callback back with
-    // the instance, whatever happened).
-    let results = |inst: &mut Instance<M>, status: Status, early_return: bool| {
-        *out.event_handling_needed = false;
-        *out.terminate_simulation = false;
-        *out.early_return = early_return;
-        *out.last_successful_time = inst.time();
-        status
-    };
-    let begun = borrow::<M, _>(c, func, |inst| {
-        for (p, name) in [
-            (
-                out.event_handling_needed as *const u8,
-                "eventHandlingNeeded",
-            ),
-            (out.terminate_simulation as *const u8, "terminateSimulation"),
-            (out.early_return as *const u8, "earlyReturn"),
-            (out.last_successful_time as *const u8, "lastSuccessfulTime"),
-        ] {
-            if p.is_null() {
-                return Err(inst.error(format!("argument {name} is NULL")));
-            }
-        }
+    let (plan, mut cb, early_allowed, sets_inputs) = borrow::<M, _>(c, func, |inst| {
         let plan = inst.begin_step(current, h)?;
         let Some(callback) = inst.take_intermediate_update() else {
-            // Without a callback the whole step is this one call (each
-            // call into the instance costs its own checks and moves).
-            let status = inst.run_step(plan);
-            return Ok(Err(results(inst, status, false)));
+            return Err(inst.error("the intermediate-update callback went missing".to_string()));
         };
         let early = inst.cosimulation().early_return_allowed;
-        Ok(Ok((plan, callback, early, inst.sets_intermediate_inputs())))
+        Ok((plan, callback, early, inst.sets_intermediate_inputs()))
     })?;
-    let (plan, mut cb, early_allowed, sets_inputs) = match begun {
-        Ok(stepping) => stepping,
-        Err(done) => return Ok(done),
-    };
     let finish = |status: Status, early_return: bool, cb: IntermediateUpdate| {
         borrow::<M, _>(c, func, |inst| {
             inst.put_intermediate_update(Some(cb));
-            Ok(results(inst, status, early_return))
+            Ok(results(out, inst, status, early_return))
         })
     };
     let outcome = internal_steps::<M>(c, func, &plan, &mut cb, early_allowed, sets_inputs);
@@ -286,6 +294,25 @@ unsafe fn step<M: Model>(
             Err(s)
         }
     }
+}
+
+/// The error for fmi3DoStep's first NULL out-argument.
+#[cold]
+fn null_step_result<M: Model>(inst: &mut Instance<M>, out: &StepResults) -> Status {
+    let named = [
+        (
+            out.event_handling_needed as *const u8,
+            "eventHandlingNeeded",
+        ),
+        (out.terminate_simulation as *const u8, "terminateSimulation"),
+        (out.early_return as *const u8, "earlyReturn"),
+        (out.last_successful_time as *const u8, "lastSuccessfulTime"),
+    ];
+    let name = named
+        .iter()
+        .find(|(p, _)| p.is_null())
+        .map_or("(none)", |(_, name)| name);
+    inst.error(format!("argument {name} is NULL"))
 }
 
 /// The internal steps of a planned step with intermediate updates: the
