@@ -1369,6 +1369,23 @@ struct Marked {
     /// The marked line's samples dropped since the mark, oldest first (a
     /// buffer kept from mark to mark).
     dropped: Vec<Sample>,
+    /// Whether the mark is copied in AVX moves.
+    wide: WideVectors,
+    /// The longest line the buffers have room to mark (neither shrinks).
+    room_for: usize,
+}
+
+/// Whether the CPU runs the AVX2 and FMA builds ([`wide_vectors`], asked
+/// once when made).
+struct WideVectors(bool);
+
+impl Default for WideVectors {
+    fn default() -> WideVectors {
+        #[cfg(target_arch = "x86_64")]
+        return WideVectors(wide_vectors());
+        #[cfg(not(target_arch = "x86_64"))]
+        WideVectors(false)
+    }
 }
 
 /// The part of a simulator a step overwrites.
@@ -1431,7 +1448,7 @@ impl Simulator {
             self.trim_marked_history();
         }
         #[cfg(target_arch = "x86_64")]
-        if wide_vectors() {
+        if self.mark.0.wide.0 {
             // SAFETY: the CPU has every feature `keep_start_wide` is built for.
             unsafe { self.keep_start_wide() };
         } else {
@@ -1443,11 +1460,10 @@ impl Simulator {
         let m = &mut self.mark.0;
         m.kept_samples = n;
         m.longest_untrimmed = 2 * n + 2;
-        m.dropped.clear();
         // No allocation during the step (none at all once both have held
         // a step's worth): the line grows to one past `longest_untrimmed`,
         // and at most its marked samples are dropped.
-        if self.history.capacity() < 2 * n + 3 || m.dropped.capacity() < n {
+        if n > m.room_for {
             self.reserve_for_mark(n);
         }
     }
@@ -1472,11 +1488,14 @@ impl Simulator {
         self.keep_start();
     }
 
-    /// A mark made over another: its deferred trimming first.
+    /// A mark made over another: its deferred trimming first, and its
+    /// dropped samples forgotten (`drop_mark` and `undo_to_mark` leave
+    /// none).
     #[cold]
     #[inline(never)]
     fn trim_marked_history(&mut self) {
         self.trim_history();
+        self.mark.0.dropped.clear();
     }
 
     /// Room for a marked step over a line of `n` samples (once: the
@@ -1485,11 +1504,14 @@ impl Simulator {
     #[inline(never)]
     fn reserve_for_mark(&mut self, n: usize) {
         self.history.reserve(n + 3);
-        self.mark.0.dropped.reserve(n);
+        let m = &mut self.mark.0;
+        m.dropped.reserve(n);
+        m.room_for = n;
     }
 
     /// Forgets the mark: the steps since stay (and the delay line's
     /// deferred trimming is done).
+    #[inline]
     pub fn drop_mark(&mut self) {
         let m = &mut self.mark.0;
         m.kept_samples = 0;
