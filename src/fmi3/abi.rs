@@ -210,6 +210,7 @@ pub struct StepResults {
 /// internal step at a time with the master called around each (see the
 /// module documentation); the callbacks re-enter the FMU through the C ABI,
 /// so no reference to the instance is alive while one runs.
+#[inline(always)]
 pub unsafe fn do_step<M: Model>(
     c: fmi3Instance,
     func: &'static str,
@@ -220,11 +221,13 @@ pub unsafe fn do_step<M: Model>(
     // Without a callback the whole step is this one call (each call into
     // the instance costs its own checks and moves).
     let whole = borrow::<M, _>(c, func, |inst| {
-        if out.event_handling_needed.is_null()
-            || out.terminate_simulation.is_null()
-            || out.early_return.is_null()
-            || out.last_successful_time.is_null()
-        {
+        // Whether any is NULL, as the least address (the four tests
+        // written with || compiled to sixteen vector instructions).
+        let least = (out.event_handling_needed as usize)
+            .min(out.terminate_simulation as usize)
+            .min(out.early_return as usize)
+            .min(out.last_successful_time as usize);
+        if least == 0 {
             return Err(null_step_result(inst, &out));
         }
         if inst.has_intermediate_update() {
