@@ -1071,7 +1071,7 @@ impl<M: Model> Instance<M> {
             Some(sim) => M::time(sim),
             None => return Err(self.error("no simulation is running")),
         };
-        if !(current.abs() < f64::INFINITY) || !same_time(current, now) {
+        if !current.is_finite() || !same_time(current, now) {
             return Err(self.error(format!(
                 "currentCommunicationPoint = {current} differs from the current time {now}"
             )));
