@@ -6,8 +6,19 @@
 use std::sync::OnceLock;
 
 use crate::fmi::{token, Model, StepError, Unit};
-use crate::model::{InputRates, Inputs, Outputs, Parameters, SimError, Simulator, MUSCLE_COUNT};
+use crate::model::{
+    InputRates, Inputs, Outputs, Parameters, SimError, Simulator, StateView, MUSCLE_COUNT,
+};
 use crate::variables::{self, Field, Variable};
+
+/// What a Get of LambdaArm reads its outputs from.
+#[derive(Clone, Copy, Debug)]
+pub enum LambdaOutputs<'a> {
+    /// Those that follow from the state alone, read in place.
+    State(StateView<'a>),
+    /// All of them, worked out once per state and inputs.
+    All(&'a Outputs),
+}
 
 /// The λ-model arm as an FMU model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,7 +132,7 @@ impl Model for LambdaArm {
         sim.drop_mark();
     }
 
-    type Outputs<'a> = &'a Outputs;
+    type Outputs<'a> = LambdaOutputs<'a>;
 
     #[inline]
     fn from_state(field: Field) -> bool {
@@ -129,13 +140,14 @@ impl Model for LambdaArm {
     }
 
     // A controller reading the hand's position and velocity needs no
-    // evaluation of the dynamics.
+    // evaluation of the dynamics, and no outputs built: the state's are
+    // read in place.
     #[inline]
-    fn outputs(sim: &Simulator, state_only: bool) -> &Outputs {
+    fn outputs(sim: &Simulator, state_only: bool) -> LambdaOutputs<'_> {
         if state_only {
-            sim.state_outputs()
+            LambdaOutputs::State(sim.state_view())
         } else {
-            sim.full_outputs()
+            LambdaOutputs::All(sim.full_outputs())
         }
     }
 
@@ -146,8 +158,11 @@ impl Model for LambdaArm {
 
     // Inlined into the Get loop: a jump on the number, no call per value.
     #[inline(always)]
-    fn output_at(o: &&Outputs, i: usize) -> f64 {
-        variables::output_at(o, i)
+    fn output_at(o: &LambdaOutputs<'_>, i: usize) -> f64 {
+        match o {
+            LambdaOutputs::State(v) => variables::state_output_at(v, i),
+            LambdaOutputs::All(o) => variables::output_at(o, i),
+        }
     }
 
     fn calculated(sim: &Simulator, field: Field) -> Option<f64> {

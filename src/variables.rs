@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use crate::model::params::{
     JointPath, Parameters, ELBOW_RANGE, JOINT_NAMES, MUSCLE_COUNT, MUSCLE_NAMES, SHOULDER_RANGE,
 };
-use crate::model::sim::{Inputs, Outputs};
+use crate::model::sim::{Inputs, Outputs, StateView};
 use crate::model::statics;
 
 pub use crate::fmi::table::{parse_setting, SettingError};
@@ -838,6 +838,28 @@ pub fn output_at(o: &Outputs, n: usize) -> f64 {
                 _ => f64::NAN,
             }
         }
+    }
+}
+
+/// Output number `n` of [`output_index`] among the outputs that follow from
+/// the state alone ([`follows_from_state`]), read from `v`; NaN for the
+/// others. The hand first: what a controller's loop reads.
+#[inline(always)]
+pub fn state_output_at(v: &StateView<'_>, n: usize) -> f64 {
+    const L: usize = ArmOutput::COUNT + 6;
+    const M: usize = MUSCLE_COUNT;
+    // Position then velocity, numbered as the view holds them.
+    if let Some(&x) = v.hand_state().get(n.wrapping_sub(ArmOutput::Hand(0).number())) {
+        return x;
+    }
+    match n {
+        0..=1 => v.angle()[n],
+        2..=3 => v.angular_velocity()[n - 2],
+        6..=7 => v.torque()[n - 6],
+        _ if (L..L + M).contains(&n) => v.muscle_length()[n - L],
+        _ if (L + M..L + 2 * M).contains(&n) => v.muscle_velocity()[n - L - M],
+        _ if (L + 3 * M..L + 4 * M).contains(&n) => v.muscle_force()[n - L - 3 * M],
+        _ => f64::NAN,
     }
 }
 

@@ -869,9 +869,11 @@ impl<M: Model> Instance<M> {
             // simulator's outputs.
             Some(sim) if reads.only_outputs() && !vrs.is_empty() => {
                 let o = M::outputs(sim, reads.from_state());
+                // The slots' table held in registers through the loop.
+                let slots = self.slots.table();
                 let mut finite = 0.0;
                 for (out, &vr) in out.iter_mut().zip(vrs) {
-                    *out = M::output_at(&o, self.slots.output_number(vr));
+                    *out = M::output_at(&o, Slots::<M>::output_number_in(slots, vr));
                     finite += *out * 0.0;
                 }
                 if finite == 0.0 {

@@ -252,7 +252,20 @@ impl<M: Model> Slots<M> {
     /// The output number of `vr`, known to be an output's ([`Reads::only_outputs`]).
     #[inline(always)]
     pub fn output_number(&self, vr: u32) -> usize {
-        (self.get(vr).0 & NUMBER) as usize
+        Self::output_number_in(&self.by_vr, vr)
+    }
+
+    /// The slots by value reference ([`Slots::get`] is an index into them),
+    /// for a loop that keeps them at hand.
+    #[inline(always)]
+    pub fn table(&self) -> &[Slot] {
+        &self.by_vr
+    }
+
+    /// [`Slots::output_number`] of `vr` in `table` ([`Slots::table`]).
+    #[inline(always)]
+    pub fn output_number_in(table: &[Slot], vr: u32) -> usize {
+        (table.get(vr as usize).copied().unwrap_or(Slot::OTHER).0 & NUMBER) as usize
     }
 
     /// Whether `x` may be input number `i`: finite and in its range.

@@ -10,4 +10,4 @@ pub mod statics;
 pub mod stepping;
 
 pub use params::{Parameters, MUSCLE_COUNT, MUSCLE_NAMES};
-pub use sim::{InputRates, Inputs, Outputs, SimError, Simulator, State};
+pub use sim::{InputRates, Inputs, Outputs, SimError, Simulator, State, StateView};

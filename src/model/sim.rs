@@ -643,6 +643,20 @@ impl Simulator {
         }
         cell.get_or_init(|| state_outputs_of(&self.params, &self.state, &self.here.0))
     }
+
+    /// [`Simulator::state_outputs`] without building them: the hand's
+    /// position and velocity worked out now (a few dozen instructions, not
+    /// kept), the rest read in place. For a reader of a few of them, such as
+    /// a controller's loop reading the hand.
+    #[inline(always)]
+    pub fn state_view(&self) -> StateView<'_> {
+        let ([x, y], [vx, vy]) = hand_of(&self.params, &self.state, &self.here.0);
+        StateView {
+            state: &self.state,
+            kinetics: &self.here.0,
+            hand: [x, y, vx, vy],
+        }
+    }
     /// The λ set that holds the initial posture at rest (the uniform
     /// co-contraction set when none does: see [`Simulator::equilibrium_error`]).
     pub fn equilibrium_lambda(&self) -> &[f64; MUSCLE_COUNT] {
@@ -1558,24 +1572,83 @@ impl Simulator {
     }
 }
 
+/// The hand's position and velocity in state `s`, `k` its kinetics.
+#[inline(always)]
+fn hand_of(p: &Parameters, s: &State, k: &Kinetics) -> ([f64; 2], [f64; 2]) {
+    let hand = arm::hand_kinematics_with(p, &k.trig, s.qd);
+    let velocity = hand.jacobian.map(|row| row[0] * s.qd[0] + row[1] * s.qd[1]);
+    (hand.position, velocity)
+}
+
 /// The outputs that follow from the state `s` alone, `k` its kinetics
 /// ([`Simulator::state_outputs`]).
 #[inline(always)]
 fn state_outputs_of(p: &Parameters, s: &State, k: &Kinetics) -> Outputs {
-    let hand = arm::hand_kinematics_with(p, &k.trig, s.qd);
-    let j = hand.jacobian;
-    let mut o = Outputs {
+    let (hand, hand_velocity) = hand_of(p, s, k);
+    Outputs {
         angle: s.q,
         angular_velocity: s.qd,
         torque: k.torque,
-        hand: hand.position,
+        hand,
+        hand_velocity,
         muscle_length: k.kin.length,
         muscle_velocity: k.kin.velocity,
         muscle_force: k.muscle_force,
         ..Outputs::default()
-    };
-    o.hand_velocity = j.map(|row| row[0] * s.qd[0] + row[1] * s.qd[1]);
-    o
+    }
+}
+
+/// The outputs that follow from the state alone, read where they live
+/// (the state and its kinetics), but for the hand's position and velocity,
+/// worked out when the view is made ([`Simulator::state_view`]). Each field
+/// equals [`Simulator::state_outputs`]' own, bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct StateView<'a> {
+    state: &'a State,
+    kinetics: &'a Kinetics,
+    /// The hand's x, y, vx, vy: together, so that a reader of the hand
+    /// indexes one array.
+    hand: [f64; 4],
+}
+
+impl StateView<'_> {
+    /// The hand's position and velocity, x, y, vx, vy.
+    #[inline(always)]
+    pub fn hand_state(&self) -> &[f64; 4] {
+        &self.hand
+    }
+    #[inline(always)]
+    pub fn hand(&self) -> [f64; 2] {
+        [self.hand[0], self.hand[1]]
+    }
+    #[inline(always)]
+    pub fn hand_velocity(&self) -> [f64; 2] {
+        [self.hand[2], self.hand[3]]
+    }
+    #[inline(always)]
+    pub fn angle(&self) -> &[f64; 2] {
+        &self.state.q
+    }
+    #[inline(always)]
+    pub fn angular_velocity(&self) -> &[f64; 2] {
+        &self.state.qd
+    }
+    #[inline(always)]
+    pub fn torque(&self) -> &[f64; 2] {
+        &self.kinetics.torque
+    }
+    #[inline(always)]
+    pub fn muscle_length(&self) -> &[f64; MUSCLE_COUNT] {
+        &self.kinetics.kin.length
+    }
+    #[inline(always)]
+    pub fn muscle_velocity(&self) -> &[f64; MUSCLE_COUNT] {
+        &self.kinetics.kin.velocity
+    }
+    #[inline(always)]
+    pub fn muscle_force(&self) -> &[f64; MUSCLE_COUNT] {
+        &self.kinetics.muscle_force
+    }
 }
 
 /// The kinetics of state `s`.
