@@ -1108,6 +1108,22 @@ impl<M: Model> Instance<M> {
         if self.model.rates == M::zero_inputs() {
             return Ok(());
         }
+        // Every input at once, without a branch per input (a rate of zero
+        // leaves its input where it is); the message finds the first.
+        if self
+            .slots
+            .ramps_inside(&self.model.inputs, &self.model.rates, h)
+        {
+            return Ok(());
+        }
+        Err(self.ramp_outside(h, end))
+    }
+
+    /// The error of [`Instance::check_step`] for the first input whose ramp
+    /// leaves its range.
+    #[cold]
+    #[inline(never)]
+    fn ramp_outside(&mut self, h: f64, end: f64) -> Status {
         for i in 0..M::INPUT_COUNT {
             let r = M::input_at(&self.model.rates, i);
             if r == 0.0 {
@@ -1116,14 +1132,14 @@ impl<M: Model> Instance<M> {
             let u_end = M::input_at(&self.model.inputs, i) + r * h;
             if !self.slots.input_accepts(i, u_end) {
                 let v = self.slots.input_variable(i);
-                return Err(self.error(format!(
+                return self.error(format!(
                     "the input derivative {r} would ramp {} to {u_end} at t = {end}, outside its range {}",
                     v.name,
                     v.range_text()
-                )));
+                ));
             }
         }
-        Ok(())
+        unreachable!("Slots::ramps_inside found a ramp outside its range")
     }
 
     /// Advances the running simulator by `h` from the held inputs (ramping

@@ -274,6 +274,23 @@ impl<M: Model> Slots<M> {
         M::input_at(&self.input_lo, i) <= x && x <= M::input_at(&self.input_hi, i)
     }
 
+    /// Whether every input of `u` ramping at `rates` for `h` stays in its
+    /// range ([`Slots::input_accepts`] of u + r·h for each rate r ≠ 0). One
+    /// pass without a branch per input, so that the compiler may take the
+    /// inputs in pairs.
+    #[inline(always)]
+    pub fn ramps_inside(&self, u: &M::Inputs, rates: &M::Inputs, h: f64) -> bool {
+        let mut inside = true;
+        for i in 0..M::INPUT_COUNT {
+            let r = M::input_at(rates, i);
+            let u_end = M::input_at(u, i) + r * h;
+            let lo = M::input_at(&self.input_lo, i);
+            let hi = M::input_at(&self.input_hi, i);
+            inside &= (r == 0.0) | ((lo <= u_end) & (u_end <= hi));
+        }
+        inside
+    }
+
     /// The table's variable of input number `i`.
     pub fn input_variable(&self, i: usize) -> &'static Variable<M::Field> {
         self.input_variable[i]
