@@ -35,14 +35,23 @@ unsafe fn call(
 }
 
 /// Every variable is a scalar: one value per value reference.
+#[inline(always)]
 fn same_count(inst: &mut Instance<Model>, n_refs: usize, n_values: usize) -> Result<(), Status> {
     if n_refs == n_values {
         Ok(())
     } else {
-        Err(inst.error(format!(
-            "nValues = {n_values}, but the {n_refs} value references are scalars and need {n_refs} values"
-        )))
+        Err(count_mismatch(inst, n_refs, n_values))
     }
+}
+
+/// The error of [`same_count`], out of line: its message's arguments then
+/// cost the common call nothing (they were kept on its stack, ~2 a call).
+#[cold]
+#[inline(never)]
+fn count_mismatch(inst: &mut Instance<Model>, n_refs: usize, n_values: usize) -> Status {
+    inst.error(format!(
+        "nValues = {n_values}, but the {n_refs} value references are scalars and need {n_refs} values"
+    ))
 }
 
 /// Get of a type the FMU has no variables of.
