@@ -184,3 +184,53 @@ impl Model for LambdaArm {
         sim.check_restored()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Causality;
+
+    /// In motion (not only at rest, where the velocities are zero), the
+    /// state's outputs read in place equal the built ones bit for bit, and
+    /// the view answers NaN for the outputs that do not follow from the
+    /// state.
+    #[test]
+    fn state_view_reads_what_state_outputs_build() {
+        let p = Parameters::default();
+        let mut u = variables::default_inputs();
+        let mut sim = Simulator::new(&p, &u, 0.0).unwrap();
+        u.lambda[0] -= 0.01;
+        u.lambda[3] += 0.01;
+        sim.set_inputs(&u);
+        sim.advance(0.05).unwrap();
+        let built = *sim.state_outputs();
+        let view = LambdaArm::outputs(&sim, true);
+        let all = LambdaArm::outputs(&sim, false);
+        let mut moving = false;
+        for v in variables::table() {
+            if v.causality != Causality::Output {
+                continue;
+            }
+            let n = LambdaArm::output_index(v.field).unwrap();
+            let x = LambdaArm::output_at(&view, n);
+            if LambdaArm::from_state(v.field) {
+                assert_eq!(
+                    x.to_bits(),
+                    variables::output_at(&built, n).to_bits(),
+                    "{}",
+                    v.name
+                );
+                assert_eq!(
+                    x.to_bits(),
+                    LambdaArm::output_at(&all, n).to_bits(),
+                    "{}",
+                    v.name
+                );
+                moving |= v.name.starts_with("hand.velocity") && x != 0.0;
+            } else {
+                assert!(x.is_nan(), "{} = {x}", v.name);
+            }
+        }
+        assert!(moving, "the hand should move after the λ change");
+    }
+}

@@ -849,7 +849,10 @@ pub fn state_output_at(v: &StateView<'_>, n: usize) -> f64 {
     const L: usize = ArmOutput::COUNT + 6;
     const M: usize = MUSCLE_COUNT;
     // Position then velocity, numbered as the view holds them.
-    if let Some(&x) = v.hand_state().get(n.wrapping_sub(ArmOutput::Hand(0).number())) {
+    if let Some(&x) = v
+        .hand_state()
+        .get(n.wrapping_sub(ArmOutput::Hand(0).number()))
+    {
         return x;
     }
     match n {
