@@ -6,8 +6,19 @@
 use std::sync::OnceLock;
 
 use crate::fmi::{token, Model, StepError, Unit};
-use crate::model::{InputRates, Inputs, Outputs, Parameters, SimError, Simulator, MUSCLE_COUNT};
+use crate::model::{
+    InputRates, Inputs, Outputs, Parameters, SimError, Simulator, StateView, MUSCLE_COUNT,
+};
 use crate::variables::{self, Field, Variable};
+
+/// What a Get of LambdaArm reads its outputs from.
+#[derive(Clone, Copy, Debug)]
+pub enum LambdaOutputs<'a> {
+    /// Those that follow from the state alone, read in place.
+    State(StateView<'a>),
+    /// All of them, worked out once per state and inputs.
+    All(&'a Outputs),
+}
 
 /// The λ-model arm as an FMU model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,7 +132,7 @@ impl Model for LambdaArm {
         sim.drop_mark();
     }
 
-    type Outputs<'a> = &'a Outputs;
+    type Outputs<'a> = LambdaOutputs<'a>;
 
     #[inline]
     fn from_state(field: Field) -> bool {
@@ -129,13 +140,14 @@ impl Model for LambdaArm {
     }
 
     // A controller reading the hand's position and velocity needs no
-    // evaluation of the dynamics.
+    // evaluation of the dynamics, and no outputs built: the state's are
+    // read in place.
     #[inline]
-    fn outputs(sim: &Simulator, state_only: bool) -> &Outputs {
+    fn outputs(sim: &Simulator, state_only: bool) -> LambdaOutputs<'_> {
         if state_only {
-            sim.state_outputs()
+            LambdaOutputs::State(sim.state_view())
         } else {
-            sim.full_outputs()
+            LambdaOutputs::All(sim.full_outputs())
         }
     }
 
@@ -146,8 +158,11 @@ impl Model for LambdaArm {
 
     // Inlined into the Get loop: a jump on the number, no call per value.
     #[inline(always)]
-    fn output_at(o: &&Outputs, i: usize) -> f64 {
-        variables::output_at(o, i)
+    fn output_at(o: &LambdaOutputs<'_>, i: usize) -> f64 {
+        match o {
+            LambdaOutputs::State(v) => variables::state_output_at(v, i),
+            LambdaOutputs::All(o) => variables::output_at(o, i),
+        }
     }
 
     fn calculated(sim: &Simulator, field: Field) -> Option<f64> {
@@ -167,5 +182,55 @@ impl Model for LambdaArm {
 
     fn check_restored(sim: &Simulator) -> Result<(), String> {
         sim.check_restored()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Causality;
+
+    /// In motion (not only at rest, where the velocities are zero), the
+    /// state's outputs read in place equal the built ones bit for bit, and
+    /// the view answers NaN for the outputs that do not follow from the
+    /// state.
+    #[test]
+    fn state_view_reads_what_state_outputs_build() {
+        let p = Parameters::default();
+        let mut u = variables::default_inputs();
+        let mut sim = Simulator::new(&p, &u, 0.0).unwrap();
+        u.lambda[0] -= 0.01;
+        u.lambda[3] += 0.01;
+        sim.set_inputs(&u);
+        sim.advance(0.05).unwrap();
+        let built = *sim.state_outputs();
+        let view = LambdaArm::outputs(&sim, true);
+        let all = LambdaArm::outputs(&sim, false);
+        let mut moving = false;
+        for v in variables::table() {
+            if v.causality != Causality::Output {
+                continue;
+            }
+            let n = LambdaArm::output_index(v.field).unwrap();
+            let x = LambdaArm::output_at(&view, n);
+            if LambdaArm::from_state(v.field) {
+                assert_eq!(
+                    x.to_bits(),
+                    variables::output_at(&built, n).to_bits(),
+                    "{}",
+                    v.name
+                );
+                assert_eq!(
+                    x.to_bits(),
+                    LambdaArm::output_at(&all, n).to_bits(),
+                    "{}",
+                    v.name
+                );
+                moving |= v.name.starts_with("hand.velocity") && x != 0.0;
+            } else {
+                assert!(x.is_nan(), "{} = {x}", v.name);
+            }
+        }
+        assert!(moving, "the hand should move after the λ change");
     }
 }

@@ -252,13 +252,43 @@ impl<M: Model> Slots<M> {
     /// The output number of `vr`, known to be an output's ([`Reads::only_outputs`]).
     #[inline(always)]
     pub fn output_number(&self, vr: u32) -> usize {
-        (self.get(vr).0 & NUMBER) as usize
+        Self::output_number_in(&self.by_vr, vr)
+    }
+
+    /// The slots by value reference ([`Slots::get`] is an index into them),
+    /// for a loop that keeps them at hand.
+    #[inline(always)]
+    pub fn table(&self) -> &[Slot] {
+        &self.by_vr
+    }
+
+    /// [`Slots::output_number`] of `vr` in `table` ([`Slots::table`]).
+    #[inline(always)]
+    pub fn output_number_in(table: &[Slot], vr: u32) -> usize {
+        (table.get(vr as usize).copied().unwrap_or(Slot::OTHER).0 & NUMBER) as usize
     }
 
     /// Whether `x` may be input number `i`: finite and in its range.
     #[inline(always)]
     pub fn input_accepts(&self, i: usize, x: f64) -> bool {
         M::input_at(&self.input_lo, i) <= x && x <= M::input_at(&self.input_hi, i)
+    }
+
+    /// Whether every input of `u` ramping at `rates` for `h` stays in its
+    /// range ([`Slots::input_accepts`] of u + r·h for each rate r ≠ 0). One
+    /// pass without a branch per input, so that the compiler may take the
+    /// inputs in pairs.
+    #[inline(always)]
+    pub fn ramps_inside(&self, u: &M::Inputs, rates: &M::Inputs, h: f64) -> bool {
+        let mut inside = true;
+        for i in 0..M::INPUT_COUNT {
+            let r = M::input_at(rates, i);
+            let u_end = M::input_at(u, i) + r * h;
+            let lo = M::input_at(&self.input_lo, i);
+            let hi = M::input_at(&self.input_hi, i);
+            inside &= (r == 0.0) | ((lo <= u_end) & (u_end <= hi));
+        }
+        inside
     }
 
     /// The table's variable of input number `i`.
