@@ -443,6 +443,11 @@ impl<T> std::fmt::Debug for Derived<T> {
     }
 }
 
+/// Each muscle's ρ (N), in one array.
+fn rho_of(params: &Parameters) -> [f64; MUSCLE_COUNT] {
+    std::array::from_fn(|i| params.muscles[i].rho)
+}
+
 /// Initial joint angles and velocities: the held posture in isometric mode.
 fn initial_posture(params: &Parameters) -> Result<([f64; 2], [f64; 2]), SimError> {
     if params.isometric.enabled {
@@ -487,6 +492,9 @@ pub struct Simulator {
     equilibrium_error: Option<StaticsError>,
     /// The kinetics of `state` (always up to date).
     here: Derived<Kinetics>,
+    /// Each muscle's ρ, gathered from the parameters for the jump
+    /// criterion's loop over the muscles.
+    rho: Derived<[f64; MUSCLE_COUNT]>,
     /// The last drive worked out from the delay line.
     drive: Derived<Cell<Option<DriveAt>>>,
     /// The outputs that follow from the state alone, and all of them.
@@ -515,6 +523,7 @@ impl Clone for Simulator {
             equilibrium_lambda: self.equilibrium_lambda,
             equilibrium_error: self.equilibrium_error.clone(),
             here: self.here.clone(),
+            rho: self.rho.clone(),
             drive: self.drive.clone(),
             state_outputs: self.state_outputs.clone(),
             outputs: self.outputs.clone(),
@@ -563,6 +572,7 @@ impl Simulator {
         let previous = None;
         let sim = Simulator {
             here: Derived(kinetics(params, &paths, &state)),
+            rho: Derived(rho_of(params)),
             params: params.clone(),
             paths,
             time: start_time,
@@ -1017,46 +1027,48 @@ impl Simulator {
         let p = &self.params;
         let law = &p.law;
         let k = &self.here.0;
+        let rho = &self.rho.0;
         let mut d = previous.derivative;
         let tau2 = law.force_time_constant * law.force_time_constant;
         let [f1, f2, _, _] = law.force_velocity;
         let largest_force_velocity = f1.abs() + f2.abs() * std::f64::consts::FRAC_PI_2;
-        // Without branches, so that the six muscles vectorize (the torque
-        // is summed after, in order): a muscle whose λ did not change adds
-        // exact zeros (its slope times 0, and a missed force of 0).
+        // Element-wise over contiguous arrays, with selects and no branches,
+        // so that the six muscles vectorize (the torque is summed after, in
+        // order): a muscle whose λ did not change adds exact zeros (its
+        // slope times 0, and a missed force of 0).
+        let delta: [f64; MUSCLE_COUNT] = std::array::from_fn(|i| u.lambda[i] - end.lambda[i]);
+        let arm: [f64; MUSCLE_COUNT] = std::array::from_fn(|i| {
+            let r = k.kin.moment_arm[i];
+            r[0].abs() + r[1].abs()
+        });
         let mut contribution = [0.0; MUSCLE_COUNT];
-        let mut beyond_linear = false;
-        for (i, contribution) in contribution.iter_mut().enumerate() {
-            let delta = u.lambda[i] - end.lambda[i];
+        let mut beyond_linear = [false; MUSCLE_COUNT];
+        for i in 0..MUSCLE_COUNT {
+            let delta = delta[i];
             let x = law.c * delta.abs();
-            beyond_linear |= x > LARGEST_LINEARIZED_CHANGE;
-            let rho = p.muscles[i].rho;
+            beyond_linear[i] = x > LARGEST_LINEARIZED_CHANGE;
             let (a, target) = (drive.activation[i], drive.target[i]);
             let active = a > 0.0;
-            let slope = law.c * (target + rho);
-            d.force_rate[i] -= if active { slope * delta / tau2 } else { 0.0 };
-            let kept_on = (target + rho) * x * x * (0.5 + 0.2183 * x);
+            let slope = law.c * (target + rho[i]);
+            let rebase = slope * delta / tau2;
+            d.force_rate[i] -= if active { rebase } else { 0.0 };
+            let kept_on = (target + rho[i]) * x * x * (0.5 + 0.2183 * x);
             let switched_off = slope * delta.abs();
             // Off now, its activation with the previous λ was
             // excitation + Δλ (0 < it ≤ Δλ when it was on).
             let x_before = law.c * (drive.excitation[i] + delta).max(0.0);
-            let switched_on = rho * x_before * (1.0 + 0.7183 * x_before);
-            let missed = if active {
-                if a + delta >= 0.0 {
-                    kept_on
-                } else {
-                    switched_off
-                }
-            } else if delta > 0.0 {
-                switched_on
+            let switched_on = rho[i] * x_before * (1.0 + 0.7183 * x_before);
+            let on = if a + delta >= 0.0 {
+                kept_on
             } else {
-                0.0
+                switched_off
             };
-            let r = k.kin.moment_arm[i];
-            *contribution = (r[0].abs() + r[1].abs()) * largest_force_velocity * missed;
+            let off = if delta > 0.0 { switched_on } else { 0.0 };
+            let missed = if active { on } else { off };
+            contribution[i] = arm[i] * largest_force_velocity * missed;
         }
         let torque = contribution.iter().fold(0.0, |sum, c| sum + c);
-        if beyond_linear {
+        if beyond_linear.contains(&true) {
             return None;
         }
         let force_change = [
@@ -1812,6 +1824,7 @@ impl Simulator {
         let paths = MusclePaths::new(&params);
         let sim = Simulator {
             here: Derived(kinetics(&params, &paths, &state)),
+            rho: Derived(rho_of(&params)),
             paths,
             params,
             time,
@@ -1929,6 +1942,7 @@ impl Simulator {
     pub(crate) fn tamper_params(&mut self, f: impl FnOnce(&mut Parameters)) {
         f(&mut self.params);
         self.paths = MusclePaths::new(&self.params);
+        self.rho.0 = rho_of(&self.params);
         self.here.0 = kinetics(&self.params, &self.paths, &self.state);
         self.state_outputs.0.take();
         self.outputs.0.take();
