@@ -2,6 +2,7 @@
 
 pub mod arm;
 pub mod flash;
+mod jump;
 pub mod kernels;
 pub mod muscle;
 pub mod params;

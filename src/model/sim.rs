@@ -25,6 +25,7 @@ use std::collections::VecDeque;
 use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
+use super::jump::MuscleJump;
 use super::muscle::{
     activation, excitation, force_velocities, force_velocity, steady_force, steady_forces,
     total_force_with,
@@ -254,11 +255,6 @@ fn same_up_to_rounding(end: &Inputs, u: &Inputs) -> bool {
             .all(|(a, b)| near(a, b))
 }
 
-/// The largest c |Δλ| the re-basing linearizes across: beyond it (a λ
-/// change of more than 1/c, about 9 mm at the default c) the step restarts
-/// whatever the bound says, and the bound's series for e^x needs x ≤ 1.
-const LARGEST_LINEARIZED_CHANGE: f64 = 1.0;
-
 /// AB2 takes the previous derivative only for steps at most this many times
 /// longer than the previous one. (Adams methods are zero-stable for any
 /// step ratio ω; the bound keeps the difference f₀ − f₋₁, and its
@@ -340,7 +336,7 @@ fn longest_internal_step(dt: f64, time: f64) -> f64 {
 /// detects the features once and keeps the answer).
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn wide_vectors() -> bool {
+pub(super) fn wide_vectors() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
@@ -999,7 +995,7 @@ impl Simulator {
         drive: &Drive,
         h: f64,
     ) -> Option<State> {
-        self.rebased_here(previous, u, drive, h)
+        self.rebased_here::<false>(previous, u, drive, h)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -1012,11 +1008,11 @@ impl Simulator {
         drive: &Drive,
         h: f64,
     ) -> Option<State> {
-        self.rebased_here(previous, u, drive, h)
+        self.rebased_here::<true>(previous, u, drive, h)
     }
 
     #[inline(always)]
-    fn rebased_here(
+    fn rebased_here<const WIDE: bool>(
         &self,
         previous: &Previous,
         u: &Inputs,
@@ -1025,52 +1021,32 @@ impl Simulator {
     ) -> Option<State> {
         let end = &previous.end_inputs;
         let p = &self.params;
-        let law = &p.law;
         let k = &self.here.0;
-        let rho = &self.rho.0;
-        let mut d = previous.derivative;
-        let tau2 = law.force_time_constant * law.force_time_constant;
-        let [f1, f2, _, _] = law.force_velocity;
-        let largest_force_velocity = f1.abs() + f2.abs() * std::f64::consts::FRAC_PI_2;
-        // Element-wise over contiguous arrays, with selects and no branches,
-        // so that the six muscles vectorize (the torque is summed after, in
-        // order): a muscle whose λ did not change adds exact zeros (its
-        // slope times 0, and a missed force of 0).
-        let delta: [f64; MUSCLE_COUNT] = std::array::from_fn(|i| u.lambda[i] - end.lambda[i]);
-        let arm: [f64; MUSCLE_COUNT] = std::array::from_fn(|i| {
-            let r = k.kin.moment_arm[i];
-            r[0].abs() + r[1].abs()
-        });
-        let mut contribution = [0.0; MUSCLE_COUNT];
-        let mut beyond_linear = [false; MUSCLE_COUNT];
-        for i in 0..MUSCLE_COUNT {
-            let delta = delta[i];
-            let x = law.c * delta.abs();
-            beyond_linear[i] = x > LARGEST_LINEARIZED_CHANGE;
-            let (a, target) = (drive.activation[i], drive.target[i]);
-            let active = a > 0.0;
-            let slope = law.c * (target + rho[i]);
-            let rebase = slope * delta / tau2;
-            d.force_rate[i] -= if active { rebase } else { 0.0 };
-            let kept_on = (target + rho[i]) * x * x * (0.5 + 0.2183 * x);
-            let switched_off = slope * delta.abs();
-            // Off now, its activation with the previous λ was
-            // excitation + Δλ (0 < it ≤ Δλ when it was on).
-            let x_before = law.c * (drive.excitation[i] + delta).max(0.0);
-            let switched_on = rho[i] * x_before * (1.0 + 0.7183 * x_before);
-            let on = if a + delta >= 0.0 {
-                kept_on
-            } else {
-                switched_off
-            };
-            let off = if delta > 0.0 { switched_on } else { 0.0 };
-            let missed = if active { on } else { off };
-            contribution[i] = arm[i] * largest_force_velocity * missed;
-        }
-        let torque = contribution.iter().fold(0.0, |sum, c| sum + c);
-        if beyond_linear.contains(&true) {
+        let muscles = MuscleJump {
+            lambda: &u.lambda,
+            end_lambda: &end.lambda,
+            excitation: &drive.excitation,
+            activation: &drive.activation,
+            target: &drive.target,
+            rho: &self.rho.0,
+            moment_arm: &k.kin.moment_arm,
+            force_rate: &previous.derivative.force_rate,
+        };
+        #[cfg(target_arch = "x86_64")]
+        let terms = if WIDE {
+            // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
+            // only on CPUs that have them.
+            unsafe { muscles.terms_wide(&p.law) }
+        } else {
+            muscles.terms(&p.law)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let terms = muscles.terms(&p.law);
+        if terms.beyond_linear {
             return None;
         }
+        let mut d = previous.derivative;
+        d.force_rate = terms.force_rate;
         let force_change = [
             u.hand_force[0] - end.hand_force[0],
             u.hand_force[1] - end.hand_force[1],
@@ -1083,7 +1059,7 @@ impl Simulator {
             d.qd[0] += acc[0];
             d.qd[1] += acc[1];
         }
-        let error = 0.5 * h * (h / previous.step) * torque;
+        let error = 0.5 * h * (h / previous.step) * terms.torque;
         // Written so that a NaN (from a λ that is not finite) restarts.
         if error <= EXTRAPOLATION_ALLOWANCE {
             Some(d)
