@@ -10,7 +10,7 @@
 //! instructions per step; docs/performance.md, issue 16). Both give the same
 //! bits (the test below, on random inputs).
 
-use super::params::{MuscleLaw, MUSCLE_COUNT};
+use super::params::{MuscleLaw, Parameters, MUSCLE_COUNT};
 
 /// The largest c |Δλ| the re-basing linearizes across: beyond it (a λ
 /// change of more than 1/c, about 9 mm at the default c) the step restarts
@@ -24,6 +24,35 @@ const KEPT_ON_CUBIC: f64 = 0.2183;
 /// e − 2, rounded up: e^x − 1 ≤ x (1 + this x) for 0 ≤ x ≤ 1.
 const SWITCHED_ON_SQUARE: f64 = 0.7183;
 
+/// What the criterion takes from the parameters, worked out once per
+/// simulator (derived from them, never serialized).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct JumpConstants {
+    /// Each muscle's ρ (N).
+    rho: [f64; MUSCLE_COUNT],
+    /// c (1/m), τ² (s²) of the force filter, and the force–velocity
+    /// factor's largest value f1 + |f2| π/2.
+    c: f64,
+    tau2: f64,
+    largest_force_velocity: f64,
+}
+
+impl JumpConstants {
+    pub(super) fn new(p: &Parameters) -> JumpConstants {
+        JumpConstants::of(&p.law, std::array::from_fn(|i| p.muscles[i].rho))
+    }
+
+    fn of(law: &MuscleLaw, rho: [f64; MUSCLE_COUNT]) -> JumpConstants {
+        let [f1, f2, _, _] = law.force_velocity;
+        JumpConstants {
+            rho,
+            c: law.c,
+            tau2: law.force_time_constant * law.force_time_constant,
+            largest_force_velocity: f1.abs() + f2.abs() * std::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
 /// What the criterion takes from one step, per muscle.
 pub(super) struct MuscleJump<'a> {
     /// λ at the step's start, and where the previous step's ramp ended.
@@ -34,7 +63,6 @@ pub(super) struct MuscleJump<'a> {
     pub excitation: &'a [f64; MUSCLE_COUNT],
     pub activation: &'a [f64; MUSCLE_COUNT],
     pub target: &'a [f64; MUSCLE_COUNT],
-    pub rho: &'a [f64; MUSCLE_COUNT],
     pub moment_arm: &'a [[f64; 2]; MUSCLE_COUNT],
     /// The previous derivative's force rates Ṁ.
     pub force_rate: &'a [f64; MUSCLE_COUNT],
@@ -51,36 +79,28 @@ pub(super) struct JumpTerms {
     pub torque: f64,
 }
 
-/// The force–velocity factor's largest value, f1 + |f2| π/2.
-#[inline(always)]
-fn largest_force_velocity(law: &MuscleLaw) -> f64 {
-    let [f1, f2, _, _] = law.force_velocity;
-    f1.abs() + f2.abs() * std::f64::consts::FRAC_PI_2
-}
-
 impl MuscleJump<'_> {
     /// The terms in plain Rust. A muscle whose λ did not change adds exact
     /// zeros (its slope times 0, and a missed force of 0).
     #[inline(always)]
-    pub(super) fn terms(&self, law: &MuscleLaw) -> JumpTerms {
-        let tau2 = law.force_time_constant * law.force_time_constant;
-        let largest_force_velocity = largest_force_velocity(law);
+    pub(super) fn terms(&self, k: &JumpConstants) -> JumpTerms {
+        let (c, tau2, largest_force_velocity) = (k.c, k.tau2, k.largest_force_velocity);
         let mut force_rate = *self.force_rate;
         let mut contribution = [0.0; MUSCLE_COUNT];
         let mut beyond_linear = false;
         for i in 0..MUSCLE_COUNT {
             let delta = self.lambda[i] - self.end_lambda[i];
-            let x = law.c * delta.abs();
+            let x = c * delta.abs();
             beyond_linear |= x > LARGEST_LINEARIZED_CHANGE;
-            let (a, target, rho) = (self.activation[i], self.target[i], self.rho[i]);
+            let (a, target, rho) = (self.activation[i], self.target[i], k.rho[i]);
             let active = a > 0.0;
-            let slope = law.c * (target + rho);
+            let slope = c * (target + rho);
             force_rate[i] -= if active { slope * delta / tau2 } else { 0.0 };
             let kept_on = (target + rho) * x * x * (0.5 + KEPT_ON_CUBIC * x);
             let switched_off = slope * delta.abs();
             // Off now, its activation with the previous λ was
             // excitation + Δλ (0 < it ≤ Δλ when it was on).
-            let x_before = law.c * (self.excitation[i] + delta).max(0.0);
+            let x_before = c * (self.excitation[i] + delta).max(0.0);
             let switched_on = rho * x_before * (1.0 + SWITCHED_ON_SQUARE * x_before);
             let on = if a + delta >= 0.0 {
                 kept_on
@@ -108,12 +128,12 @@ impl MuscleJump<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(super) fn terms_wide(&self, law: &MuscleLaw) -> JumpTerms {
+    pub(super) fn terms_wide(&self, constants: &JumpConstants) -> JumpTerms {
         use std::arch::x86_64::*;
         let k = Constants {
-            c: _mm256_set1_pd(law.c),
-            tau2: _mm256_set1_pd(law.force_time_constant * law.force_time_constant),
-            largest_force_velocity: _mm256_set1_pd(largest_force_velocity(law)),
+            c: _mm256_set1_pd(constants.c),
+            tau2: _mm256_set1_pd(constants.tau2),
+            largest_force_velocity: _mm256_set1_pd(constants.largest_force_velocity),
         };
         let low = |a: &[f64; MUSCLE_COUNT]| {
             // SAFETY: elements 0–3 of a six-element array.
@@ -150,7 +170,7 @@ impl MuscleJump<'_> {
                 excitation: low(self.excitation),
                 activation: low(self.activation),
                 target: low(self.target),
-                rho: low(self.rho),
+                rho: low(&constants.rho),
                 arm: arm_low,
                 force_rate: low(self.force_rate),
             },
@@ -163,7 +183,7 @@ impl MuscleJump<'_> {
                 excitation: high(self.excitation),
                 activation: high(self.activation),
                 target: high(self.target),
-                rho: high(self.rho),
+                rho: high(&constants.rho),
                 arm: arm_high,
                 force_rate: high(self.force_rate),
             },
@@ -373,12 +393,12 @@ mod tests {
             excitation: &excitation,
             activation: &activation,
             target: &target,
-            rho: &rho,
             moment_arm: &moment_arm,
             force_rate: &force_rate,
         };
+        let k = JumpConstants::of(law, rho);
         // SAFETY: called only where the CPU has AVX2 and FMA.
-        (m.terms(law), unsafe { m.terms_wide(law) })
+        (m.terms(&k), unsafe { m.terms_wide(&k) })
     }
 
     /// The bits of the terms, any NaN as one: which NaN an operation

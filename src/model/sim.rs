@@ -25,7 +25,7 @@ use std::collections::VecDeque;
 use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
-use super::jump::MuscleJump;
+use super::jump::{JumpConstants, MuscleJump};
 use super::muscle::{
     activation, excitation, force_velocities, force_velocity, steady_force, steady_forces,
     total_force_with,
@@ -439,11 +439,6 @@ impl<T> std::fmt::Debug for Derived<T> {
     }
 }
 
-/// Each muscle's ρ (N), in one array.
-fn rho_of(params: &Parameters) -> [f64; MUSCLE_COUNT] {
-    std::array::from_fn(|i| params.muscles[i].rho)
-}
-
 /// Initial joint angles and velocities: the held posture in isometric mode.
 fn initial_posture(params: &Parameters) -> Result<([f64; 2], [f64; 2]), SimError> {
     if params.isometric.enabled {
@@ -488,9 +483,8 @@ pub struct Simulator {
     equilibrium_error: Option<StaticsError>,
     /// The kinetics of `state` (always up to date).
     here: Derived<Kinetics>,
-    /// Each muscle's ρ, gathered from the parameters for the jump
-    /// criterion's loop over the muscles.
-    rho: Derived<[f64; MUSCLE_COUNT]>,
+    /// What the jump criterion takes from the parameters.
+    jump: Derived<JumpConstants>,
     /// The last drive worked out from the delay line.
     drive: Derived<Cell<Option<DriveAt>>>,
     /// The outputs that follow from the state alone, and all of them.
@@ -519,7 +513,7 @@ impl Clone for Simulator {
             equilibrium_lambda: self.equilibrium_lambda,
             equilibrium_error: self.equilibrium_error.clone(),
             here: self.here.clone(),
-            rho: self.rho.clone(),
+            jump: self.jump.clone(),
             drive: self.drive.clone(),
             state_outputs: self.state_outputs.clone(),
             outputs: self.outputs.clone(),
@@ -568,7 +562,7 @@ impl Simulator {
         let previous = None;
         let sim = Simulator {
             here: Derived(kinetics(params, &paths, &state)),
-            rho: Derived(rho_of(params)),
+            jump: Derived(JumpConstants::new(params)),
             params: params.clone(),
             paths,
             time: start_time,
@@ -1028,7 +1022,6 @@ impl Simulator {
             excitation: &drive.excitation,
             activation: &drive.activation,
             target: &drive.target,
-            rho: &self.rho.0,
             moment_arm: &k.kin.moment_arm,
             force_rate: &previous.derivative.force_rate,
         };
@@ -1036,12 +1029,12 @@ impl Simulator {
         let terms = if WIDE {
             // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
             // only on CPUs that have them.
-            unsafe { muscles.terms_wide(&p.law) }
+            unsafe { muscles.terms_wide(&self.jump.0) }
         } else {
-            muscles.terms(&p.law)
+            muscles.terms(&self.jump.0)
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let terms = muscles.terms(&p.law);
+        let terms = muscles.terms(&self.jump.0);
         if terms.beyond_linear {
             return None;
         }
@@ -1051,13 +1044,16 @@ impl Simulator {
             u.hand_force[0] - end.hand_force[0],
             u.hand_force[1] - end.hand_force[1],
         ];
-        if !(force_change[0].is_finite() && force_change[1].is_finite()) {
-            return None;
-        }
-        if force_change != [0.0; 2] && !p.isometric.enabled {
-            let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
-            d.qd[0] += acc[0];
-            d.qd[1] += acc[1];
+        // A zero change (the common case) is finite.
+        if force_change != [0.0; 2] {
+            if !(force_change[0].is_finite() && force_change[1].is_finite()) {
+                return None;
+            }
+            if !p.isometric.enabled {
+                let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
+                d.qd[0] += acc[0];
+                d.qd[1] += acc[1];
+            }
         }
         let error = 0.5 * h * (h / previous.step) * terms.torque;
         // Written so that a NaN (from a λ that is not finite) restarts.
@@ -1800,7 +1796,7 @@ impl Simulator {
         let paths = MusclePaths::new(&params);
         let sim = Simulator {
             here: Derived(kinetics(&params, &paths, &state)),
-            rho: Derived(rho_of(&params)),
+            jump: Derived(JumpConstants::new(&params)),
             paths,
             params,
             time,
@@ -1918,7 +1914,7 @@ impl Simulator {
     pub(crate) fn tamper_params(&mut self, f: impl FnOnce(&mut Parameters)) {
         f(&mut self.params);
         self.paths = MusclePaths::new(&self.params);
-        self.rho.0 = rho_of(&self.params);
+        self.jump.0 = JumpConstants::new(&self.params);
         self.here.0 = kinetics(&self.params, &self.paths, &self.state);
         self.state_outputs.0.take();
         self.outputs.0.take();
