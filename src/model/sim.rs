@@ -1016,6 +1016,22 @@ impl Simulator {
         let end = &previous.end_inputs;
         let p = &self.params;
         let k = &self.here.0;
+        let mut d = previous.derivative;
+        let force_change = [
+            u.hand_force[0] - end.hand_force[0],
+            u.hand_force[1] - end.hand_force[1],
+        ];
+        // A zero change (the common case) is finite.
+        if force_change != [0.0; 2] {
+            if !(force_change[0].is_finite() && force_change[1].is_finite()) {
+                return None;
+            }
+            if !p.isometric.enabled {
+                let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
+                d.qd[0] += acc[0];
+                d.qd[1] += acc[1];
+            }
+        }
         let muscles = MuscleJump {
             lambda: &u.lambda,
             end_lambda: &end.lambda,
@@ -1038,23 +1054,7 @@ impl Simulator {
         if terms.beyond_linear {
             return None;
         }
-        let mut d = previous.derivative;
         d.force_rate = terms.force_rate;
-        let force_change = [
-            u.hand_force[0] - end.hand_force[0],
-            u.hand_force[1] - end.hand_force[1],
-        ];
-        // A zero change (the common case) is finite.
-        if force_change != [0.0; 2] {
-            if !(force_change[0].is_finite() && force_change[1].is_finite()) {
-                return None;
-            }
-            if !p.isometric.enabled {
-                let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
-                d.qd[0] += acc[0];
-                d.qd[1] += acc[1];
-            }
-        }
         let error = 0.5 * h * (h / previous.step) * terms.torque;
         // Written so that a NaN (from a λ that is not finite) restarts.
         if error <= EXTRAPOLATION_ALLOWANCE {
