@@ -100,6 +100,14 @@ impl State {
     }
 }
 
+/// The parts of a derivative that re-basing it onto new inputs moves
+/// (`Simulator::rebased`): the joint accelerations and the force rates.
+#[derive(Clone, Copy, Debug)]
+struct Rebased {
+    qd: [f64; 2],
+    force_rate: [f64; MUSCLE_COUNT],
+}
+
 /// Muscle length and lengthening velocity at one instant, for the delay line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
@@ -485,6 +493,9 @@ pub struct Simulator {
     here: Derived<Kinetics>,
     /// What the jump criterion takes from the parameters.
     jump: Derived<JumpConstants>,
+    /// The previous derivative re-based onto a step's inputs, for that
+    /// step's AB2 (assembled in place: returned, it was copied twice).
+    rebased: Derived<State>,
     /// The last drive worked out from the delay line.
     drive: Derived<Cell<Option<DriveAt>>>,
     /// The outputs that follow from the state alone, and all of them.
@@ -514,6 +525,7 @@ impl Clone for Simulator {
             equilibrium_error: self.equilibrium_error.clone(),
             here: self.here.clone(),
             jump: self.jump.clone(),
+            rebased: self.rebased.clone(),
             drive: self.drive.clone(),
             state_outputs: self.state_outputs.clone(),
             outputs: self.outputs.clone(),
@@ -563,6 +575,7 @@ impl Simulator {
         let sim = Simulator {
             here: Derived(kinetics(params, &paths, &state)),
             jump: Derived(JumpConstants::new(params)),
+            rebased: Derived::default(),
             params: params.clone(),
             paths,
             time: start_time,
@@ -840,14 +853,20 @@ impl Simulator {
             .previous
             .as_ref()
             .filter(|p| h <= MAX_STEP_RATIO * p.step);
-        let rebased;
         let mut drive_end = None;
         let previous = match previous {
             Some(p) if same_up_to_rounding(&p.end_inputs, &u0) => Some((p.step, &p.derivative)),
-            Some(p) => {
-                rebased = self.rebased::<WIDE>(p, &u0, &drive0, h);
-                rebased.as_ref().map(|d| (p.step, d))
-            }
+            Some(p) => match self.rebased::<WIDE>(p, &u0, &drive0, h) {
+                Some(moved) => {
+                    let d = &mut self.rebased.0;
+                    d.q = p.derivative.q;
+                    d.qd = moved.qd;
+                    d.force = p.derivative.force;
+                    d.force_rate = moved.force_rate;
+                    Some((p.step, &self.rebased.0))
+                }
+                None => None,
+            },
             None => None,
         };
         let next = match previous {
@@ -922,7 +941,7 @@ impl Simulator {
 
     /// The previous step's derivative re-based onto the inputs `u` of a
     /// step of length `h` (`drive`: the reflex drive at its start, with
-    /// `u`), or `None` when continuing AB2 from it would cost more than
+    /// `u`: the parts it moves), or `None` when continuing AB2 from it would cost more than
     /// [`EXTRAPOLATION_ALLOWANCE`]: the jump criterion.
     ///
     /// The previous derivative f₋₁ was worked out with the inputs of the
@@ -971,7 +990,7 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
+    ) -> Option<Rebased> {
         #[cfg(target_arch = "x86_64")]
         if WIDE {
             // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
@@ -988,7 +1007,7 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
+    ) -> Option<Rebased> {
         self.rebased_here::<false>(previous, u, drive, h)
     }
 
@@ -1001,7 +1020,7 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
+    ) -> Option<Rebased> {
         self.rebased_here::<true>(previous, u, drive, h)
     }
 
@@ -1012,11 +1031,11 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
+    ) -> Option<Rebased> {
         let end = &previous.end_inputs;
         let p = &self.params;
         let k = &self.here.0;
-        let mut d = previous.derivative;
+        let mut qd = previous.derivative.qd;
         let force_change = [
             u.hand_force[0] - end.hand_force[0],
             u.hand_force[1] - end.hand_force[1],
@@ -1028,8 +1047,8 @@ impl Simulator {
             }
             if !p.isometric.enabled {
                 let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
-                d.qd[0] += acc[0];
-                d.qd[1] += acc[1];
+                qd[0] += acc[0];
+                qd[1] += acc[1];
             }
         }
         let muscles = MuscleJump {
@@ -1054,11 +1073,13 @@ impl Simulator {
         if terms.beyond_linear {
             return None;
         }
-        d.force_rate = terms.force_rate;
         let error = 0.5 * h * (h / previous.step) * terms.torque;
         // Written so that a NaN (from a λ that is not finite) restarts.
         if error <= EXTRAPOLATION_ALLOWANCE {
-            Some(d)
+            Some(Rebased {
+                qd,
+                force_rate: terms.force_rate,
+            })
         } else {
             None
         }
@@ -1797,6 +1818,7 @@ impl Simulator {
         let sim = Simulator {
             here: Derived(kinetics(&params, &paths, &state)),
             jump: Derived(JumpConstants::new(&params)),
+            rebased: Derived::default(),
             paths,
             params,
             time,
