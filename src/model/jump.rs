@@ -6,9 +6,10 @@
 //! Two builds of the same operations in the same order: [`MuscleJump::terms`]
 //! in plain Rust (the baseline), and [`MuscleJump::terms_wide`] in AVX
 //! intrinsics for the AVX2 and FMA build of the step, where the compiler
-//! kept the plain loop scalar, with a branch per select (about 250
-//! instructions per step; docs/performance.md, issue 16). Both give the same
-//! bits (the test below, on random inputs).
+//! kept the plain loop scalar, with a branch per select (the re-basing and
+//! its bound took about 340 instructions a step, 160 now: docs/
+//! performance.md, issue 16). Both give the same bits (the test below, on
+//! random inputs).
 
 use super::params::{MuscleLaw, Parameters, MUSCLE_COUNT};
 
