@@ -25,6 +25,7 @@ use std::collections::VecDeque;
 use super::arm::{
     self, joint_acceleration_with, muscle_kinematics, MuscleKinematics, MusclePaths, Trig,
 };
+use super::jump::{JumpConstants, MuscleJump};
 use super::muscle::{
     activation, excitation, force_velocities, force_velocity, steady_force, steady_forces,
     total_force_with,
@@ -97,6 +98,14 @@ impl State {
         let sum = |a: &[f64]| a.iter().fold(0.0, |s, &v| s + v * 0.0);
         (sum(&self.q) + sum(&self.qd) + sum(&self.force) + sum(&self.force_rate)).is_finite()
     }
+}
+
+/// The parts of a derivative that re-basing it onto new inputs moves
+/// (`Simulator::rebased`): the joint accelerations and the force rates.
+#[derive(Clone, Copy, Debug)]
+struct Rebased {
+    qd: [f64; 2],
+    force_rate: [f64; MUSCLE_COUNT],
 }
 
 /// Muscle length and lengthening velocity at one instant, for the delay line.
@@ -254,11 +263,6 @@ fn same_up_to_rounding(end: &Inputs, u: &Inputs) -> bool {
             .all(|(a, b)| near(a, b))
 }
 
-/// The largest c |Δλ| the re-basing linearizes across: beyond it (a λ
-/// change of more than 1/c, about 9 mm at the default c) the step restarts
-/// whatever the bound says, and the bound's series for e^x needs x ≤ 1.
-const LARGEST_LINEARIZED_CHANGE: f64 = 1.0;
-
 /// AB2 takes the previous derivative only for steps at most this many times
 /// longer than the previous one. (Adams methods are zero-stable for any
 /// step ratio ω; the bound keeps the difference f₀ − f₋₁, and its
@@ -340,7 +344,7 @@ fn longest_internal_step(dt: f64, time: f64) -> f64 {
 /// detects the features once and keeps the answer).
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn wide_vectors() -> bool {
+pub(super) fn wide_vectors() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
@@ -487,6 +491,11 @@ pub struct Simulator {
     equilibrium_error: Option<StaticsError>,
     /// The kinetics of `state` (always up to date).
     here: Derived<Kinetics>,
+    /// What the jump criterion takes from the parameters.
+    jump: Derived<JumpConstants>,
+    /// The previous derivative re-based onto a step's inputs, for that
+    /// step's AB2 (assembled in place: returned, it was copied twice).
+    rebased: Derived<State>,
     /// The last drive worked out from the delay line.
     drive: Derived<Cell<Option<DriveAt>>>,
     /// The outputs that follow from the state alone, and all of them.
@@ -515,6 +524,8 @@ impl Clone for Simulator {
             equilibrium_lambda: self.equilibrium_lambda,
             equilibrium_error: self.equilibrium_error.clone(),
             here: self.here.clone(),
+            jump: self.jump.clone(),
+            rebased: self.rebased.clone(),
             drive: self.drive.clone(),
             state_outputs: self.state_outputs.clone(),
             outputs: self.outputs.clone(),
@@ -563,6 +574,8 @@ impl Simulator {
         let previous = None;
         let sim = Simulator {
             here: Derived(kinetics(params, &paths, &state)),
+            jump: Derived(JumpConstants::new(params)),
+            rebased: Derived::default(),
             params: params.clone(),
             paths,
             time: start_time,
@@ -854,14 +867,20 @@ impl Simulator {
             .previous
             .as_ref()
             .filter(|p| h <= MAX_STEP_RATIO * p.step);
-        let rebased;
         let mut drive_end = None;
         let previous = match previous {
             Some(p) if same_up_to_rounding(&p.end_inputs, &u0) => Some((p.step, &p.derivative)),
-            Some(p) => {
-                rebased = self.rebased::<WIDE>(p, &u0, &drive0, h);
-                rebased.as_ref().map(|d| (p.step, d))
-            }
+            Some(p) => match self.rebased::<WIDE>(p, &u0, &drive0, h) {
+                Some(moved) => {
+                    let d = &mut self.rebased.0;
+                    d.q = p.derivative.q;
+                    d.qd = moved.qd;
+                    d.force = p.derivative.force;
+                    d.force_rate = moved.force_rate;
+                    Some((p.step, &self.rebased.0))
+                }
+                None => None,
+            },
             None => None,
         };
         let next = match previous {
@@ -936,7 +955,7 @@ impl Simulator {
 
     /// The previous step's derivative re-based onto the inputs `u` of a
     /// step of length `h` (`drive`: the reflex drive at its start, with
-    /// `u`), or `None` when continuing AB2 from it would cost more than
+    /// `u`: the parts it moves), or `None` when continuing AB2 from it would cost more than
     /// [`EXTRAPOLATION_ALLOWANCE`]: the jump criterion.
     ///
     /// The previous derivative f₋₁ was worked out with the inputs of the
@@ -985,7 +1004,7 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
+    ) -> Option<Rebased> {
         #[cfg(target_arch = "x86_64")]
         if WIDE {
             // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
@@ -1002,8 +1021,8 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
-        self.rebased_here(previous, u, drive, h)
+    ) -> Option<Rebased> {
+        self.rebased_here::<false>(previous, u, drive, h)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -1015,80 +1034,66 @@ impl Simulator {
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
-        self.rebased_here(previous, u, drive, h)
+    ) -> Option<Rebased> {
+        self.rebased_here::<true>(previous, u, drive, h)
     }
 
     #[inline(always)]
-    fn rebased_here(
+    fn rebased_here<const WIDE: bool>(
         &self,
         previous: &Previous,
         u: &Inputs,
         drive: &Drive,
         h: f64,
-    ) -> Option<State> {
+    ) -> Option<Rebased> {
         let end = &previous.end_inputs;
         let p = &self.params;
-        let law = &p.law;
         let k = &self.here.0;
-        let mut d = previous.derivative;
-        let tau2 = law.force_time_constant * law.force_time_constant;
-        let [f1, f2, _, _] = law.force_velocity;
-        let largest_force_velocity = f1.abs() + f2.abs() * std::f64::consts::FRAC_PI_2;
-        // Without branches, so that the six muscles vectorize (the torque
-        // is summed after, in order): a muscle whose λ did not change adds
-        // exact zeros (its slope times 0, and a missed force of 0).
-        let mut contribution = [0.0; MUSCLE_COUNT];
-        let mut beyond_linear = false;
-        for (i, contribution) in contribution.iter_mut().enumerate() {
-            let delta = u.lambda[i] - end.lambda[i];
-            let x = law.c * delta.abs();
-            beyond_linear |= x > LARGEST_LINEARIZED_CHANGE;
-            let rho = p.muscles[i].rho;
-            let (a, target) = (drive.activation[i], drive.target[i]);
-            let active = a > 0.0;
-            let slope = law.c * (target + rho);
-            d.force_rate[i] -= if active { slope * delta / tau2 } else { 0.0 };
-            let kept_on = (target + rho) * x * x * (0.5 + 0.2183 * x);
-            let switched_off = slope * delta.abs();
-            // Off now, its activation with the previous λ was
-            // excitation + Δλ (0 < it ≤ Δλ when it was on).
-            let x_before = law.c * (drive.excitation[i] + delta).max(0.0);
-            let switched_on = rho * x_before * (1.0 + 0.7183 * x_before);
-            let missed = if active {
-                if a + delta >= 0.0 {
-                    kept_on
-                } else {
-                    switched_off
-                }
-            } else if delta > 0.0 {
-                switched_on
-            } else {
-                0.0
-            };
-            let r = k.kin.moment_arm[i];
-            *contribution = (r[0].abs() + r[1].abs()) * largest_force_velocity * missed;
-        }
-        let torque = contribution.iter().fold(0.0, |sum, c| sum + c);
-        if beyond_linear {
-            return None;
-        }
+        let mut qd = previous.derivative.qd;
         let force_change = [
             u.hand_force[0] - end.hand_force[0],
             u.hand_force[1] - end.hand_force[1],
         ];
-        if !(force_change[0].is_finite() && force_change[1].is_finite()) {
+        // A zero change (the common case) is finite.
+        if force_change != [0.0; 2] {
+            if !(force_change[0].is_finite() && force_change[1].is_finite()) {
+                return None;
+            }
+            if !p.isometric.enabled {
+                let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
+                qd[0] += acc[0];
+                qd[1] += acc[1];
+            }
+        }
+        let muscles = MuscleJump {
+            lambda: &u.lambda,
+            end_lambda: &end.lambda,
+            excitation: &drive.excitation,
+            activation: &drive.activation,
+            target: &drive.target,
+            moment_arm: &k.kin.moment_arm,
+            force_rate: &previous.derivative.force_rate,
+        };
+        #[cfg(target_arch = "x86_64")]
+        let terms = if WIDE {
+            // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
+            // only on CPUs that have them.
+            unsafe { muscles.terms_wide(&self.jump.0) }
+        } else {
+            muscles.terms(&self.jump.0)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let terms = muscles.terms(&self.jump.0);
+        if terms.beyond_linear {
             return None;
         }
-        if force_change != [0.0; 2] && !p.isometric.enabled {
-            let acc = joint_acceleration_with(p, &k.trig, [0.0; 2], [0.0; 2], force_change);
-            d.qd[0] += acc[0];
-            d.qd[1] += acc[1];
-        }
-        let error = 0.5 * h * (h / previous.step) * torque;
+        let error = 0.5 * h * (h / previous.step) * terms.torque;
         // Written so that a NaN (from a λ that is not finite) restarts.
         if error <= EXTRAPOLATION_ALLOWANCE {
-            Some(d)
+            Some(Rebased {
+                qd,
+                force_rate: terms.force_rate,
+            })
         } else {
             None
         }
@@ -1885,6 +1890,8 @@ impl Simulator {
         let paths = MusclePaths::new(&params);
         let sim = Simulator {
             here: Derived(kinetics(&params, &paths, &state)),
+            jump: Derived(JumpConstants::new(&params)),
+            rebased: Derived::default(),
             paths,
             params,
             time,
@@ -2002,6 +2009,7 @@ impl Simulator {
     pub(crate) fn tamper_params(&mut self, f: impl FnOnce(&mut Parameters)) {
         f(&mut self.params);
         self.paths = MusclePaths::new(&self.params);
+        self.jump.0 = JumpConstants::new(&self.params);
         self.here.0 = kinetics(&self.params, &self.paths, &self.state);
         self.state_outputs.0.take();
         self.outputs.0.take();
