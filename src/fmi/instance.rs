@@ -1180,6 +1180,16 @@ impl<M: Model> Instance<M> {
             self.undo = None;
         }
         let result = self.advance(h, undo);
+        if result.is_ok() {
+            // The common end, without finish_step's clearing of an undo this
+            // step never kept (cleared above).
+            if undo {
+                if let Some(sim) = &mut self.model.sim {
+                    M::drop_mark(sim);
+                }
+            }
+            return Status::Ok;
+        }
         self.finish_step(result, undo)
     }
 

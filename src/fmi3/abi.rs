@@ -198,7 +198,9 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     result.unwrap_or(ptr::null_mut())
 }
 
-/// The out-arguments of fmi3DoStep.
+/// The out-arguments of fmi3DoStep (passed by value: four pointers, kept
+/// in registers on the common path).
+#[derive(Clone, Copy)]
 pub struct StepResults {
     pub event_handling_needed: *mut fmi3Boolean,
     pub terminate_simulation: *mut fmi3Boolean,
@@ -228,17 +230,17 @@ pub unsafe fn do_step<M: Model>(
             .min(out.early_return as usize)
             .min(out.last_successful_time as usize);
         if least == 0 {
-            return Err(null_step_result(inst, &out));
+            return Err(null_step_result(inst, out));
         }
         if inst.has_intermediate_update() {
             return Ok(None);
         }
         let status = inst.do_step(current, h);
-        Ok(Some(results(&out, inst, status, false)))
+        Ok(Some(results(out, inst, status, false)))
     });
     let status = match whole {
         Ok(Some(status)) => status,
-        Ok(None) => step_with_updates::<M>(c, func, current, h, &out).unwrap_or_else(|s| s),
+        Ok(None) => step_with_updates::<M>(c, func, current, h, out).unwrap_or_else(|s| s),
         Err(s) => s,
     };
     to_c(status)
@@ -247,7 +249,7 @@ pub unsafe fn do_step<M: Model>(
 /// The out-arguments once the step has ended (the callback back with the
 /// instance, whatever happened).
 unsafe fn results<M: Model>(
-    out: &StepResults,
+    out: StepResults,
     inst: &mut Instance<M>,
     status: Status,
     early_return: bool,
@@ -266,7 +268,7 @@ unsafe fn step_with_updates<M: Model>(
     func: &'static str,
     current: f64,
     h: f64,
-    out: &StepResults,
+    out: StepResults,
 ) -> Result<Status, Status> {
     let (plan, mut cb, early_allowed, sets_inputs) = borrow::<M, _>(c, func, |inst| {
         let plan = inst.begin_step(current, h)?;
@@ -301,7 +303,7 @@ unsafe fn step_with_updates<M: Model>(
 
 /// The error for fmi3DoStep's first NULL out-argument.
 #[cold]
-fn null_step_result<M: Model>(inst: &mut Instance<M>, out: &StepResults) -> Status {
+fn null_step_result<M: Model>(inst: &mut Instance<M>, out: StepResults) -> Status {
     let named = [
         (
             out.event_handling_needed as *const u8,
