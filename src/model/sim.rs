@@ -995,8 +995,11 @@ impl Simulator {
     /// muscle, and none when the inputs are the previous ramp's end up to
     /// rounding (inputs held, or ramped as the master's plan).
     ///
-    /// Out of line (inlined, it made the steps that do not need it slower),
-    /// in the build of the caller (`WIDE`).
+    /// In the build of the caller (`WIDE`). The baseline one is out of line
+    /// (inlined, it made the steps that do not need it slower); the AVX2
+    /// one the compiler inlines into `advance_wide` whatever the hint says,
+    /// and out of line there it measured slower (docs/performance.md, "The
+    /// re-basing in AVX").
     #[inline(always)]
     fn rebased<const WIDE: bool>(
         &self,
