@@ -995,11 +995,10 @@ impl Simulator {
     /// muscle, and none when the inputs are the previous ramp's end up to
     /// rounding (inputs held, or ramped as the master's plan).
     ///
-    /// In the build of the caller (`WIDE`). The baseline one is out of line
-    /// (inlined, it made the steps that do not need it slower); the AVX2
-    /// one the compiler inlines into `advance_wide` whatever the hint says,
-    /// and out of line there it measured slower (docs/performance.md, "The
-    /// re-basing in AVX").
+    /// In the build of the caller (`WIDE`): inlined into the AVX2 one (whose
+    /// muscle terms are intrinsics, src/model/jump.rs), out of line in the
+    /// baseline one (inlined there, it made the steps that do not need it
+    /// slower).
     #[inline(always)]
     fn rebased<const WIDE: bool>(
         &self,
@@ -1008,13 +1007,11 @@ impl Simulator {
         drive: &Drive,
         h: f64,
     ) -> Option<Rebased> {
-        #[cfg(target_arch = "x86_64")]
         if WIDE {
-            // SAFETY: WIDE is the AVX2 and FMA build of the step, which runs
-            // only on CPUs that have them.
-            return unsafe { self.rebased_wide(previous, u, drive, h) };
+            self.rebased_here::<true>(previous, u, drive, h)
+        } else {
+            self.rebased_baseline(previous, u, drive, h)
         }
-        self.rebased_baseline(previous, u, drive, h)
     }
 
     #[inline(never)]
@@ -1026,19 +1023,6 @@ impl Simulator {
         h: f64,
     ) -> Option<Rebased> {
         self.rebased_here::<false>(previous, u, drive, h)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[inline(never)]
-    unsafe fn rebased_wide(
-        &self,
-        previous: &Previous,
-        u: &Inputs,
-        drive: &Drive,
-        h: f64,
-    ) -> Option<Rebased> {
-        self.rebased_here::<true>(previous, u, drive, h)
     }
 
     #[inline(always)]
