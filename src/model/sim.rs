@@ -1223,8 +1223,6 @@ impl Simulator {
             length: kin.length,
             velocity: kin.velocity,
         });
-        // Keep one sample at or before the oldest time any later query needs.
-        let oldest_needed = self.time - self.params.law.reflex_delay;
         let longest = self.mark.0.longest_untrimmed;
         if longest > 0 {
             // Marked: the trimming waits for the mark to go (see `Marked`)
@@ -1232,15 +1230,16 @@ impl Simulator {
             if self.history.len() <= longest {
                 return;
             }
+            let oldest_needed = self.time - self.params.law.reflex_delay;
             self.mark.0.drop_front(&mut self.history, oldest_needed);
         }
-        while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
-            self.history.pop_front();
-        }
+        self.trim_history();
     }
 
-    /// [`Simulator::record_history`]'s trimming of the line's front, caught
-    /// up at once (after a marked step's deferred trimming).
+    /// The delay line's trimming: one sample kept at or before the oldest
+    /// time any later query needs (after each pushed sample, and after a
+    /// marked step's deferred trimming, at once).
+    #[inline(always)]
     fn trim_history(&mut self) {
         let oldest_needed = self.time - self.params.law.reflex_delay;
         while self.history.len() >= 2 && self.history[1].time <= oldest_needed {
