@@ -146,18 +146,20 @@ impl ArmOutput {
         )
     }
 
-    /// Its number among the arm's outputs, in the order of the outputs'
-    /// fields ([`ArmKinematics::kinematic_at`]): a model numbers its own
-    /// outputs after these.
+    /// Its number among the arm's outputs ([`ArmKinematics::kinematic_at`]):
+    /// a model numbers its own outputs after these. The hand's position and
+    /// velocity come first, numbered as [`crate::model::StateView`] holds
+    /// them, so that the Get of a controller's loop finds them with the one
+    /// comparison that also tells the slot's kind.
     #[inline]
     pub fn number(self) -> usize {
         match self {
-            ArmOutput::Angle(j) => j,
-            ArmOutput::AngularVelocity(j) => 2 + j,
-            ArmOutput::AngularAcceleration(j) => 4 + j,
-            ArmOutput::Torque(j) => 6 + j,
-            ArmOutput::Hand(k) => 8 + k,
-            ArmOutput::HandVelocity(k) => 10 + k,
+            ArmOutput::Hand(k) => k,
+            ArmOutput::HandVelocity(k) => 2 + k,
+            ArmOutput::Angle(j) => 4 + j,
+            ArmOutput::AngularVelocity(j) => 6 + j,
+            ArmOutput::Torque(j) => 8 + j,
+            ArmOutput::AngularAcceleration(j) => 10 + j,
             ArmOutput::HandAcceleration(k) => 12 + k,
         }
     }
@@ -185,12 +187,12 @@ macro_rules! arm_kinematics {
             #[inline(always)]
             fn kinematic_at(&self, n: usize) -> f64 {
                 match n {
-                    0..=1 => self.angle[n],
-                    2..=3 => self.angular_velocity[n - 2],
-                    4..=5 => self.angular_acceleration[n - 4],
-                    6..=7 => self.torque[n - 6],
-                    8..=9 => self.hand[n - 8],
-                    10..=11 => self.hand_velocity[n - 10],
+                    0..=1 => self.hand[n],
+                    2..=3 => self.hand_velocity[n - 2],
+                    4..=5 => self.angle[n - 4],
+                    6..=7 => self.angular_velocity[n - 6],
+                    8..=9 => self.torque[n - 8],
+                    10..=11 => self.angular_acceleration[n - 10],
                     12..=13 => self.hand_acceleration[n - 12],
                     _ => f64::NAN,
                 }
@@ -849,16 +851,13 @@ pub fn state_output_at(v: &StateView<'_>, n: usize) -> f64 {
     const L: usize = ArmOutput::COUNT + 6;
     const M: usize = MUSCLE_COUNT;
     // Position then velocity, numbered as the view holds them.
-    if let Some(&x) = v
-        .hand_state()
-        .get(n.wrapping_sub(ArmOutput::Hand(0).number()))
-    {
+    if let Some(&x) = v.hand_state().get(n) {
         return x;
     }
     match n {
-        0..=1 => v.angle()[n],
-        2..=3 => v.angular_velocity()[n - 2],
-        6..=7 => v.torque()[n - 6],
+        4..=5 => v.angle()[n - 4],
+        6..=7 => v.angular_velocity()[n - 6],
+        8..=9 => v.torque()[n - 8],
         _ if (L..L + M).contains(&n) => v.muscle_length()[n - L],
         _ if (L + M..L + 2 * M).contains(&n) => v.muscle_velocity()[n - L - M],
         _ if (L + 3 * M..L + 4 * M).contains(&n) => v.muscle_force()[n - L - 3 * M],

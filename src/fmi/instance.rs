@@ -850,40 +850,41 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// fmi2GetReal / fmi3GetFloat64: writes `out` only if every value
-    /// reference is valid.
+    /// fmi2GetReal / fmi3GetFloat64. On an error, `out` holds no valid
+    /// values (the common case may have written some before it met the
+    /// value reference the general path then refuses).
     #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        // With a simulator running, in a state that allows Get outside an
-        // intermediate update, every Real variable may be read: one look at
-        // the slots is the whole check, and tells whether every output asked
-        // for follows from the state alone.
-        let fast = self.model.sim.is_some() && self.fast.get.holds(self.model.state);
-        let reads = if fast {
-            self.slots.reads(vrs)
-        } else {
-            Reads::UNKNOWN
-        };
-        match &self.model.sim {
-            // The commonest Get: outputs only, each a copy from the
-            // simulator's outputs.
-            Some(sim) if reads.only_outputs() && !vrs.is_empty() => {
-                let o = M::outputs(sim, reads.from_state());
+        // The commonest Get: with a simulator running, in a state that
+        // allows Get outside an intermediate update, outputs that follow from
+        // the state alone. One look at each slot is the whole check, in the
+        // loop that copies; anything else starts over on the general path.
+        if let Some(sim) = &self.model.sim {
+            if self.fast.get.holds(self.model.state) {
+                let o = M::outputs(sim, true);
                 // The slots' table held in registers through the loop.
                 let slots = self.slots.table();
                 let mut finite = 0.0;
-                for (out, &vr) in out.iter_mut().zip(vrs) {
-                    *out = M::output_at(&o, Slots::<M>::output_number_in(slots, vr));
-                    finite += *out * 0.0;
+                for (value, &vr) in out.iter_mut().zip(vrs) {
+                    match Slots::<M>::state_output_in(slots, vr) {
+                        Some(n) => {
+                            *value = M::output_at(&o, n);
+                            finite += *value * 0.0;
+                        }
+                        None => {
+                            let reads = self.slots.reads(vrs);
+                            return self.get_real_of(vrs, out, reads);
+                        }
+                    }
                 }
-                if finite == 0.0 {
+                return if finite == 0.0 {
                     Status::Ok
                 } else {
                     self.non_finite_value(vrs, out)
-                }
+                };
             }
-            _ => self.get_real_of(vrs, out, reads),
         }
+        self.get_real_of(vrs, out, Reads::UNKNOWN)
     }
 
     /// [`Instance::get_real`] of anything but outputs alone, checked unless

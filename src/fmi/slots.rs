@@ -249,12 +249,6 @@ impl<M: Model> Slots<M> {
         )
     }
 
-    /// The output number of `vr`, known to be an output's ([`Reads::only_outputs`]).
-    #[inline(always)]
-    pub fn output_number(&self, vr: u32) -> usize {
-        Self::output_number_in(&self.by_vr, vr)
-    }
-
     /// The slots by value reference ([`Slots::get`] is an index into them),
     /// for a loop that keeps them at hand.
     #[inline(always)]
@@ -262,10 +256,16 @@ impl<M: Model> Slots<M> {
         &self.by_vr
     }
 
-    /// [`Slots::output_number`] of `vr` in `table` ([`Slots::table`]).
+    /// The output number of `vr` in `table` ([`Slots::table`]) if it is an
+    /// output that follows from the state alone. One subtraction and one
+    /// comparison: such a slot is the kind's tag plus the number.
     #[inline(always)]
-    pub fn output_number_in(table: &[Slot], vr: u32) -> usize {
-        (table.get(vr as usize).copied().unwrap_or(Slot::OTHER).0 & NUMBER) as usize
+    pub fn state_output_in(table: &[Slot], vr: u32) -> Option<usize> {
+        let n = table
+            .get(vr as usize)?
+            .0
+            .wrapping_sub(OUTPUT_FROM_STATE << KIND_SHIFT);
+        (n <= NUMBER).then_some(n as usize)
     }
 
     /// Whether `x` may be input number `i`: finite and in its range.
@@ -337,7 +337,10 @@ mod tests {
                     assert_eq!(state_only, M::from_state(v.field), "{}", v.name);
                     assert!(reads.all_real());
                     assert_eq!(reads.from_state(), state_only, "{}", v.name);
-                    assert_eq!(slots.output_number(v.value_reference), index);
+                    assert_eq!(
+                        Slots::<M>::state_output_in(slots.table(), v.value_reference),
+                        state_only.then_some(index)
+                    );
                     let o = M::outputs(&sim, state_only);
                     let x = M::output_at(&o, index);
                     assert!(x.is_finite(), "{} = {x}", v.name);
@@ -370,6 +373,20 @@ mod tests {
                 }
                 other => panic!("{}: {other:?}", v.name),
             }
+            if !matches!(
+                place,
+                Place::Output {
+                    state_only: true,
+                    ..
+                }
+            ) {
+                assert_eq!(
+                    Slots::<M>::state_output_in(slots.table(), v.value_reference),
+                    None,
+                    "{}",
+                    v.name
+                );
+            }
             if !matches!(place, Place::Input(_)) {
                 assert_eq!(slots.input(v.value_reference), None, "{}", v.name);
                 assert_eq!(slots.input_accepting(v.value_reference, 0.0), None);
@@ -401,6 +418,7 @@ mod tests {
             assert!(!slots.reads(&[vr]).all_real());
             assert!(!slots.reads(&[vr]).only_outputs());
             assert_eq!(slots.input(vr), None);
+            assert_eq!(Slots::<M>::state_output_in(slots.table(), vr), None);
         }
     }
 
