@@ -174,7 +174,9 @@ impl FastStates {
     fn of(rules: &Rules) -> FastStates {
         let fast = |op| (rules.mask)(op).without(State::INTERMEDIATE_UPDATE_MODE);
         FastStates {
-            set: fast(Op::Set),
+            // Before initialization ends a Set drops the simulator built on
+            // demand (values_set): the general path's work.
+            set: fast(Op::Set).without(State::INSTANTIATED.or(State::INITIALIZATION_MODE)),
             get: fast(Op::Get),
             rates: fast(Op::SetInputDerivatives),
         }
@@ -712,23 +714,25 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The common Set of a controller's loop, in one pass: inputs only,
-    /// outside an intermediate update, every value finite and in range. Each
-    /// is written into a copy of the inputs, which replaces them only if all
-    /// pass, so nothing changes on a bad value. `None` for anything else: the
-    /// general path then checks (and names) it the same way.
+    /// The common Set of a controller's loop, in one pass: inputs only, with
+    /// a simulator running, outside an intermediate update, every value
+    /// finite and in range. Each is written into a copy of the inputs, which
+    /// replaces them (and the simulator's) only if all pass, so nothing
+    /// changes on a bad value. `None` for anything else: the general path
+    /// then checks (and names) it the same way.
     #[inline(always)]
     fn set_inputs_at_once(&mut self, t: VarType, vrs: &[u32], values: &[f64]) -> Option<Status> {
         if t != VarType::Real || !self.fast.set.holds(self.model.state) {
             return None;
         }
+        let sim = self.model.sim.as_mut()?;
         let mut inputs = self.model.inputs;
         for (&vr, &x) in vrs.iter().zip(values) {
             let i = self.slots.input_accepting(vr, x)?;
             *M::input_at_mut(&mut inputs, i) = x;
         }
         self.model.inputs = inputs;
-        self.values_set(!vrs.is_empty());
+        M::set_sim_inputs(sim, &inputs);
         Some(Status::Ok)
     }
 
@@ -989,18 +993,22 @@ impl<M: Model> Instance<M> {
         // them only if every value passes (else the general path names it).
         if self.fast.rates.holds(self.model.state) {
             let mut rates = self.model.rates;
-            let all_good = vrs
-                .iter()
-                .zip(orders)
-                .zip(values)
-                .all(|((&vr, &order), &x)| match self.slots.input(vr) {
-                    Some(i) if order == 1 && x.is_finite() => {
-                        *M::input_at_mut(&mut rates, i) = x;
-                        true
-                    }
-                    _ => false,
-                });
-            if all_good {
+            // Σ x·0 is 0 for finite values and NaN otherwise: two
+            // instructions per value instead of a test of the bits.
+            let mut finite = 0.0;
+            let inputs_of_order_1 =
+                vrs.iter()
+                    .zip(orders)
+                    .zip(values)
+                    .all(|((&vr, &order), &x)| match self.slots.input(vr) {
+                        Some(i) if order == 1 => {
+                            *M::input_at_mut(&mut rates, i) = x;
+                            finite += x * 0.0;
+                            true
+                        }
+                        _ => false,
+                    });
+            if inputs_of_order_1 && finite == 0.0 {
                 self.model.rates = rates;
                 return Status::Ok;
             }
