@@ -12,6 +12,7 @@
 //! this FMU, and one instance is not used by two threads at once.
 #![allow(clippy::missing_safety_doc)]
 
+use crate::fmi::FunctionName;
 use std::ffi::{c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -45,7 +46,7 @@ unsafe impl Send for SendPtr {}
 #[inline(always)]
 pub unsafe fn borrow<M: Model, R>(
     c: *mut c_void,
-    func: &'static str,
+    func: FunctionName,
     f: impl FnOnce(&mut Instance<M>) -> Result<R, Status>,
 ) -> Result<R, Status> {
     if c.is_null() {
@@ -83,7 +84,7 @@ fn null_array<M: Model>(inst: &mut Instance<M>, arg: &str, n: usize) -> Status {
 #[inline(always)]
 pub unsafe fn with_instance<M: Model>(
     c: *mut c_void,
-    func: &'static str,
+    func: FunctionName,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> Status {
     borrow::<M, Status>(c, func, |inst| Ok(f(inst))).unwrap_or_else(|s| s)

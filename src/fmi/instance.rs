@@ -13,6 +13,7 @@ use super::slots::{Place, Reads, Slots};
 use super::states::{OnDivergence, Op, Rules, State};
 pub use super::status::Status;
 use super::variable::{lookup, Causality, VarType, Variable};
+use super::FunctionName;
 
 /// The most internal steps one fmi*DoStep may take: 10⁶, i.e. 2000 s of
 /// simulated time at a 2 ms step, a few seconds of computation. A longer step
@@ -190,7 +191,7 @@ pub struct Instance<M: Model> {
     enabled: [bool; LOG_CATEGORIES.len()],
     rules: &'static Rules,
     /// The FMI function being run, for messages (set by the C layer).
-    func: &'static str,
+    func: FunctionName,
     pub(crate) cosim: CoSimulation,
     pub(crate) access: Option<IntermediateAccess>,
     /// The master's intermediate-update callback (taken out while it runs).
@@ -231,7 +232,7 @@ impl<M: Model> Instance<M> {
             logger,
             enabled,
             rules,
-            func: "",
+            func: FunctionName::NONE,
             cosim: CoSimulation::default(),
             access: None,
             intermediate_update: None,
@@ -285,7 +286,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Names the FMI function now running (messages start with it).
-    pub fn begin(&mut self, func: &'static str) {
+    pub fn begin(&mut self, func: FunctionName) {
         self.func = func;
     }
 

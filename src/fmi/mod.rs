@@ -51,23 +51,53 @@ pub use states::{OnDivergence, Op, Rules, State};
 pub use table::{Declare, SettingError, TableBuilder};
 pub use variable::{Causality, Initial, Unit, VarType, Variability, Variable};
 
-/// The name of the function it is expanded in: an exported function names
-/// itself in its messages without spelling its name a second time. Worked
-/// out on the first call only (a search of the type name on every call cost
-/// a controller's loop about 200 instructions per step).
+/// The name of an exported FMI function, for its messages. A pointer to a
+/// function that works the name out on first use: naming the function now
+/// running costs each call one store, and only a message reads it.
+#[derive(Clone, Copy)]
+pub struct FunctionName(pub fn() -> &'static str);
+
+impl FunctionName {
+    /// No function (before the first call).
+    pub const NONE: FunctionName = FunctionName(|| "");
+
+    pub fn get(self) -> &'static str {
+        (self.0)()
+    }
+}
+
+impl std::fmt::Display for FunctionName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.get())
+    }
+}
+
+impl std::fmt::Debug for FunctionName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.get())
+    }
+}
+
+/// The [`FunctionName`] of the function it is expanded in: an exported
+/// function names itself in its messages without spelling its name a second
+/// time. Worked out on the first message only (a search of the type name on
+/// every call cost a controller's loop about 200 instructions per step).
 #[macro_export]
 macro_rules! function_name {
     () => {{
         fn here() {}
-        static NAME: ::std::sync::OnceLock<&'static str> = ::std::sync::OnceLock::new();
-        *NAME.get_or_init(|| {
-            let path = ::std::any::type_name_of_val(&here);
-            let path = path.strip_suffix("::here").unwrap_or(path);
-            match path.rfind(':') {
-                Some(i) => &path[i + 1..],
-                None => path,
-            }
-        })
+        fn name() -> &'static str {
+            static NAME: ::std::sync::OnceLock<&'static str> = ::std::sync::OnceLock::new();
+            *NAME.get_or_init(|| {
+                let path = ::std::any::type_name_of_val(&here);
+                let path = path.strip_suffix("::here").unwrap_or(path);
+                match path.rfind(':') {
+                    Some(i) => &path[i + 1..],
+                    None => path,
+                }
+            })
+        }
+        $crate::fmi::FunctionName(name)
     }};
 }
 
@@ -77,7 +107,7 @@ mod tests {
     fn function_name_is_the_enclosing_function() {
         #[allow(non_snake_case)]
         fn fmi2Example() -> &'static str {
-            crate::function_name!()
+            crate::function_name!().get()
         }
         assert_eq!(fmi2Example(), "fmi2Example");
     }

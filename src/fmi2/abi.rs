@@ -137,7 +137,9 @@ mod tests {
         let c = Box::into_raw(Box::new(inst)) as fmi2Component;
         // SAFETY: `c` is a live instance made above.
         unsafe {
-            let r = with_instance::<LambdaArm>(c, "fmi2Test", |_| panic!("boom"));
+            let r = with_instance::<LambdaArm>(c, crate::fmi::FunctionName(|| "fmi2Test"), |_| {
+                panic!("boom")
+            });
             assert_eq!(r, Status::Error);
             let inst = &mut *(c as *mut Instance<LambdaArm>);
             assert_eq!(inst.state(), State::ERROR);

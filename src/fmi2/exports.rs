@@ -16,7 +16,7 @@
 use std::ffi::c_char;
 
 use lambda_arm::fmi::ffi::*;
-use lambda_arm::fmi::{Instance, Status};
+use lambda_arm::fmi::{FunctionName, Instance, Status};
 use lambda_arm::fmi2::abi::{self, to_c};
 use lambda_arm::fmi2::types::*;
 use lambda_arm::{function_name, tri};
@@ -27,7 +27,7 @@ use super::Model;
 #[inline(always)]
 unsafe fn call(
     c: fmi2Component,
-    func: &'static str,
+    func: FunctionName,
     f: impl FnOnce(&mut Instance<Model>) -> Status,
 ) -> fmi2Status {
     to_c(with_instance::<Model>(c, func, f))

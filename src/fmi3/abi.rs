@@ -4,6 +4,7 @@
 //! versions share is [`crate::fmi::ffi`].
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
 
+use crate::fmi::FunctionName;
 use std::ffi::{c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -52,7 +53,7 @@ pub fn logger(log_message: fmi3LogMessageCallback, env: *mut c_void) -> Option<L
 
 /// Logs why an instantiation is refused (if there is a logger) and
 /// returns NULL.
-pub fn refuse(logger: &Option<Logger>, func: &str, why: &str) -> fmi3Instance {
+pub fn refuse(logger: &Option<Logger>, func: FunctionName, why: &str) -> fmi3Instance {
     if let Some(l) = logger {
         l(
             Status::Error,
@@ -103,7 +104,7 @@ fn intermediate_update(
 /// fmi3InstantiateCoSimulation: checks the arguments and makes an instance,
 /// or logs why not and returns NULL.
 pub unsafe fn instantiate_co_simulation<M: Model>(
-    func: &'static str,
+    func: FunctionName,
     instance_name: fmi3String,
     token: fmi3String,
     logging_on: bool,
@@ -215,7 +216,7 @@ pub struct StepResults {
 #[inline(always)]
 pub unsafe fn do_step<M: Model>(
     c: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     current: f64,
     h: f64,
     out: StepResults,
@@ -265,7 +266,7 @@ unsafe fn results<M: Model>(
 #[inline(never)]
 unsafe fn step_with_updates<M: Model>(
     c: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     current: f64,
     h: f64,
     out: StepResults,
@@ -324,7 +325,7 @@ fn null_step_result<M: Model>(inst: &mut Instance<M>, out: StepResults) -> Statu
 /// simulation's result and whether the master asked to return early.
 unsafe fn internal_steps<M: Model>(
     c: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     plan: &StepPlan<M>,
     cb: &mut IntermediateUpdate,
     early_allowed: bool,
@@ -373,7 +374,7 @@ unsafe fn internal_steps<M: Model>(
 /// callback, then back to Step Mode (or Error if a call inside failed).
 unsafe fn update<M: Model>(
     c: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     cb: &mut IntermediateUpdate,
     access: IntermediateAccess,
     call: &IntermediateCall,

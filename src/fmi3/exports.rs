@@ -17,7 +17,7 @@
 use std::ffi::c_char;
 
 use lambda_arm::fmi::ffi::*;
-use lambda_arm::fmi::{Instance, Model as _, Op, Status};
+use lambda_arm::fmi::{FunctionName, Instance, Model as _, Op, Status};
 use lambda_arm::fmi3::abi::{self, to_c, StepResults};
 use lambda_arm::fmi3::types::*;
 use lambda_arm::{function_name, tri};
@@ -28,7 +28,7 @@ use super::Model;
 #[inline(always)]
 unsafe fn call(
     instance: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     f: impl FnOnce(&mut Instance<Model>) -> Status,
 ) -> fmi3Status {
     to_c(with_instance::<Model>(instance, func, f))
@@ -57,7 +57,7 @@ fn count_mismatch(inst: &mut Instance<Model>, n_refs: usize, n_values: usize) ->
 /// Get of a type the FMU has no variables of.
 unsafe fn get_none<T>(
     instance: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     type_name: &'static str,
     vrs: *const fmi3ValueReference,
     n_refs: usize,
@@ -75,7 +75,7 @@ unsafe fn get_none<T>(
 /// Set of a type the FMU has no variables of.
 unsafe fn set_none<T>(
     instance: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     type_name: &'static str,
     vrs: *const fmi3ValueReference,
     n_refs: usize,
@@ -94,7 +94,7 @@ unsafe fn set_none<T>(
 /// states (if given), then fmi3Error with `why`.
 unsafe fn unsupported(
     instance: fmi3Instance,
-    func: &'static str,
+    func: FunctionName,
     op: Option<Op>,
     why: &str,
 ) -> fmi3Status {
