@@ -856,14 +856,17 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetReal / fmi3GetFloat64. On an error, `out` holds no valid
-    /// values (the common case may have written some before it met the
-    /// value reference the general path then refuses).
+    /// values (the common case may have written some before the general
+    /// path refused a value reference).
     #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         // The commonest Get: with a simulator running, in a state that
         // allows Get outside an intermediate update, outputs that follow from
-        // the state alone. One look at each slot is the whole check, in the
-        // loop that copies; anything else starts over on the general path.
+        // the state alone. Each value is read at its slot's number among
+        // those outputs, without a test of the slot's kind: any other slot
+        // reads NaN there (Model::output_at), and a value that is not finite
+        // sends the whole Get to the general path, which reads what is there
+        // or names the problem.
         if let Some(sim) = &self.model.sim {
             if self.fast.get.holds(self.model.state) {
                 let o = M::outputs(sim, true);
@@ -871,22 +874,14 @@ impl<M: Model> Instance<M> {
                 let slots = self.slots.table();
                 let mut finite = 0.0;
                 for (value, &vr) in out.iter_mut().zip(vrs) {
-                    match Slots::<M>::state_output_in(slots, vr) {
-                        Some(n) => {
-                            *value = M::output_at(&o, n);
-                            finite += *value * 0.0;
-                        }
-                        None => {
-                            let reads = self.slots.reads(vrs);
-                            return self.get_real_of(vrs, out, reads);
-                        }
-                    }
+                    *value = M::output_at(&o, Slots::<M>::state_output_number(slots, vr));
+                    finite += *value * 0.0;
                 }
-                return if finite == 0.0 {
-                    Status::Ok
-                } else {
-                    self.non_finite_value(vrs, out)
-                };
+                if finite == 0.0 {
+                    return Status::Ok;
+                }
+                let reads = self.slots.reads(vrs);
+                return self.get_real_of(vrs, out, reads);
             }
         }
         self.get_real_of(vrs, out, Reads::UNKNOWN)

@@ -141,7 +141,9 @@ pub trait Model: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// fields. The shell asks once per variable (`super::slots`), so that a
     /// Get reads output number `i` without matching a field per value.
     fn output_index(field: Self::Field) -> Option<usize>;
-    /// Output number `i` among `o` (`i` from [`Model::output_index`]).
+    /// Output number `i` among `o` (`i` from [`Model::output_index`]); NaN
+    /// for any other number, and for an output `o` does not hold (the
+    /// shell's Get of a controller's loop then takes its general path).
     fn output_at(o: &Self::Outputs<'_>, i: usize) -> f64;
 
     /// The value of an output field now; `None` for other fields.

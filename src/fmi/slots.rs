@@ -257,15 +257,13 @@ impl<M: Model> Slots<M> {
     }
 
     /// The output number of `vr` in `table` ([`Slots::table`]) if it is an
-    /// output that follows from the state alone. One subtraction and one
-    /// comparison: such a slot is the kind's tag plus the number.
+    /// output that follows from the state alone; for any other value
+    /// reference a number of 2²⁸ or more, which no output has. One
+    /// subtraction: such a slot is the kind's tag plus the number.
     #[inline(always)]
-    pub fn state_output_in(table: &[Slot], vr: u32) -> Option<usize> {
-        let n = table
-            .get(vr as usize)?
-            .0
-            .wrapping_sub(OUTPUT_FROM_STATE << KIND_SHIFT);
-        (n <= NUMBER).then_some(n as usize)
+    pub fn state_output_number(table: &[Slot], vr: u32) -> usize {
+        let slot = table.get(vr as usize).copied().unwrap_or(Slot::OTHER);
+        slot.0.wrapping_sub(OUTPUT_FROM_STATE << KIND_SHIFT) as usize
     }
 
     /// Whether `x` may be input number `i`: finite and in its range.
@@ -337,10 +335,12 @@ mod tests {
                     assert_eq!(state_only, M::from_state(v.field), "{}", v.name);
                     assert!(reads.all_real());
                     assert_eq!(reads.from_state(), state_only, "{}", v.name);
-                    assert_eq!(
-                        Slots::<M>::state_output_in(slots.table(), v.value_reference),
-                        state_only.then_some(index)
-                    );
+                    let number = Slots::<M>::state_output_number(slots.table(), v.value_reference);
+                    if state_only {
+                        assert_eq!(number, index, "{}", v.name);
+                    } else {
+                        assert!(number > NUMBER as usize, "{}", v.name);
+                    }
                     let o = M::outputs(&sim, state_only);
                     let x = M::output_at(&o, index);
                     assert!(x.is_finite(), "{} = {x}", v.name);
@@ -380,12 +380,11 @@ mod tests {
                     ..
                 }
             ) {
-                assert_eq!(
-                    Slots::<M>::state_output_in(slots.table(), v.value_reference),
-                    None,
-                    "{}",
-                    v.name
-                );
+                let number = Slots::<M>::state_output_number(slots.table(), v.value_reference);
+                assert!(number > NUMBER as usize, "{}", v.name);
+                // The state's outputs read NaN there: the Get's fast path
+                // leaves such a value reference to the general path.
+                assert!(M::output_at(&M::outputs(&sim, true), number).is_nan());
             }
             if !matches!(place, Place::Input(_)) {
                 assert_eq!(slots.input(v.value_reference), None, "{}", v.name);
@@ -418,7 +417,7 @@ mod tests {
             assert!(!slots.reads(&[vr]).all_real());
             assert!(!slots.reads(&[vr]).only_outputs());
             assert_eq!(slots.input(vr), None);
-            assert_eq!(Slots::<M>::state_output_in(slots.table(), vr), None);
+            assert!(Slots::<M>::state_output_number(slots.table(), vr) > NUMBER as usize);
         }
     }
 
