@@ -169,6 +169,9 @@ struct FastStates {
     set: State,
     get: State,
     rates: State,
+    /// Where a doStep is legal at all (its mask, read without calling the
+    /// rules' function on every step).
+    step: State,
 }
 
 impl FastStates {
@@ -180,6 +183,7 @@ impl FastStates {
             set: fast(Op::Set).without(State::INSTANTIATED.or(State::INITIALIZATION_MODE)),
             get: fast(Op::Get),
             rates: fast(Op::SetInputDerivatives),
+            step: (rules.mask)(Op::DoStep),
         }
     }
 }
@@ -1073,7 +1077,9 @@ impl<M: Model> Instance<M> {
     /// communication point, h, the stop time, the number of internal steps,
     /// and that input ramps stay inside their ranges.
     pub fn check_step(&mut self, current: f64, h: f64) -> Result<(), Status> {
-        self.require(Op::DoStep)?;
+        if !self.fast.step.holds(self.model.state) {
+            return Err(self.illegal());
+        }
         let now = match &self.model.sim {
             Some(sim) => M::time(sim),
             None => return Err(self.error("no simulation is running")),
@@ -1083,9 +1089,10 @@ impl<M: Model> Instance<M> {
                 "currentCommunicationPoint = {current} differs from the current time {now}"
             )));
         }
-        // Two comparisons (`h.is_finite()` compiled to two dozen integer
+        // Two comparisons and a multiplication: h·0 is 0 for finite h only
+        // (`h.is_finite()`, or `h < ∞`, compiled to a dozen or more integer
         // instructions here).
-        if !(h > 0.0 && h < f64::INFINITY) {
+        if !(h > 0.0 && h * 0.0 == 0.0) {
             return Err(self.error(format!(
                 "communicationStepSize = {h} must be positive and finite"
             )));
@@ -1110,7 +1117,7 @@ impl<M: Model> Instance<M> {
         }
         // The ramp must stay inside each input's range (no rates, no ramp:
         // the usual doStep without input derivatives skips the loop).
-        if self.model.rates == M::zero_inputs() {
+        if Self::all_zero(&self.model.rates) {
             return Ok(());
         }
         // Every input at once, without a branch per input (a rate of zero
@@ -1122,6 +1129,17 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         Err(self.ramp_outside(h, end))
+    }
+
+    /// Whether every input of `rates` is zero: one pass without a branch
+    /// per input, inlined (the derived `==` was a call and a loop).
+    #[inline(always)]
+    fn all_zero(rates: &M::Inputs) -> bool {
+        let mut zero = true;
+        for i in 0..M::INPUT_COUNT {
+            zero &= M::input_at(rates, i) == 0.0;
+        }
+        zero
     }
 
     /// The error of [`Instance::check_step`] for the first input whose ramp
