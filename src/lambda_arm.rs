@@ -118,20 +118,6 @@ impl Model for LambdaArm {
         *sim.inputs()
     }
 
-    #[inline]
-    fn mark_step_start(sim: &mut Simulator) {
-        sim.mark_step_start();
-    }
-
-    fn undo_to_mark(sim: &mut Simulator) -> bool {
-        sim.undo_to_mark()
-    }
-
-    #[inline]
-    fn drop_mark(sim: &mut Simulator) {
-        sim.drop_mark();
-    }
-
     type Outputs<'a> = LambdaOutputs<'a>;
 
     #[inline]

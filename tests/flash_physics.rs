@@ -11,6 +11,7 @@ mod flash_support;
 use flash_support::ellipse_inputs;
 use lambda_arm::model::arm::{self, Trig};
 use lambda_arm::model::flash::{joint_torque, Inputs, Parameters, Simulator};
+use lambda_arm::model::Undo;
 use nalgebra::{Matrix2, Matrix4, Vector4};
 
 fn q0() -> [f64; 2] {

@@ -7,7 +7,7 @@
 
 use lambda_arm::model::params::{InvalidParameter, SHOULDER};
 use lambda_arm::model::statics::{self, StaticsError};
-use lambda_arm::model::{InputRates, Inputs, Parameters, SimError, Simulator, MUSCLE_COUNT};
+use lambda_arm::model::{InputRates, Inputs, Parameters, SimError, Simulator, Undo, MUSCLE_COUNT};
 
 fn default_inputs(p: &Parameters) -> Inputs {
     Inputs {

@@ -96,20 +96,6 @@ impl Model for FlashArm {
         *sim.inputs()
     }
 
-    #[inline]
-    fn mark_step_start(sim: &mut Simulator) {
-        sim.mark_step_start();
-    }
-
-    fn undo_to_mark(sim: &mut Simulator) -> bool {
-        sim.undo_to_mark()
-    }
-
-    #[inline]
-    fn drop_mark(sim: &mut Simulator) {
-        sim.drop_mark();
-    }
-
     // The Flash arm's outputs are one cheap evaluation: worked out whole
     // (or, for a Get of outputs that need no dynamics, without it), once
     // per Get.

@@ -14,6 +14,7 @@ use super::states::{OnDivergence, Op, Rules, State};
 pub use super::status::Status;
 use super::variable::{lookup, Causality, VarType, Variable};
 use super::FunctionName;
+use crate::model::Undo as _;
 
 /// The most internal steps one fmi*DoStep may take: 10⁶, i.e. 2000 s of
 /// simulated time at a 2 ms step, a few seconds of computation. A longer step
@@ -1208,7 +1209,7 @@ impl<M: Model> Instance<M> {
             // step never kept (cleared above).
             if undo {
                 if let Some(sim) = &mut self.model.sim {
-                    M::drop_mark(sim);
+                    sim.drop_mark();
                 }
             }
             return Status::Ok;
@@ -1223,7 +1224,7 @@ impl<M: Model> Instance<M> {
         match self.rules.on_divergence {
             OnDivergence::Undo => {
                 if let Some(sim) = &mut self.model.sim {
-                    M::mark_step_start(sim);
+                    sim.mark_step_start();
                 }
                 true
             }
@@ -1240,7 +1241,7 @@ impl<M: Model> Instance<M> {
         let Some(sim) = &mut m.sim else {
             return false;
         };
-        if !M::undo_to_mark(sim) {
+        if !sim.undo_to_mark() {
             return false;
         }
         if let Some(before) = before {
@@ -1307,7 +1308,7 @@ impl<M: Model> Instance<M> {
     fn keep_step(&mut self) {
         self.undo = None;
         if let Some(sim) = &mut self.model.sim {
-            M::drop_mark(sim);
+            sim.drop_mark();
         }
     }
 

@@ -7,6 +7,7 @@
 use std::fmt::Debug;
 
 use super::variable::{Unit, Variable};
+use crate::model::Undo;
 
 /// Why a step could not be completed.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,7 +34,9 @@ pub trait Model: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// same shape.
     type Inputs: Copy + Debug + PartialEq + Send + 'static;
     /// A running simulation: state, time, delay lines.
-    type Sim: Clone + Debug + PartialEq + Send + 'static;
+    /// The simulator; the shell undoes a step that diverged through its
+    /// [`Undo`] (FMI 3.0's rule).
+    type Sim: Clone + Debug + PartialEq + Send + Undo + 'static;
 
     /// The `modelIdentifier`: the shared library's and the archive's name.
     const MODEL_IDENTIFIER: &'static str;
@@ -114,17 +117,6 @@ pub trait Model: Copy + Debug + PartialEq + Send + Sync + 'static {
     ) -> Result<(), StepError>;
     /// The inputs the simulator holds now.
     fn sim_inputs(sim: &Self::Sim) -> Self::Inputs;
-    /// Marks the start of a step that can be taken back (the shell undoes a
-    /// diverged step): [`Model::undo_to_mark`] brings the simulator back to
-    /// exactly this point until [`Model::drop_mark`]. A new mark replaces
-    /// the previous one; a copy of the simulator starts unmarked.
-    fn mark_step_start(sim: &mut Self::Sim);
-    /// Takes the simulator back to its mark and drops it: equal to what it
-    /// was there, with the same serialized bytes and the same continuation.
-    /// `false`, and nothing changes, without a mark.
-    fn undo_to_mark(sim: &mut Self::Sim) -> bool;
-    /// Forgets the mark: the step stays.
-    fn drop_mark(sim: &mut Self::Sim);
     /// What a Get reads its outputs from, worked out once per Get: a
     /// reference to the simulator's own cache, or the values themselves.
     type Outputs<'a>: Copy

@@ -12,3 +12,4 @@ pub mod stepping;
 
 pub use params::{Parameters, MUSCLE_COUNT, MUSCLE_NAMES};
 pub use sim::{InputRates, Inputs, Outputs, SimError, Simulator, State, StateView};
+pub use stepping::Undo;

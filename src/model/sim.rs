@@ -32,7 +32,7 @@ use super::muscle::{
 };
 use super::params::{Parameters, MUSCLE_COUNT};
 use super::statics::{self, StaticsError};
-use super::stepping::StepMark;
+use super::stepping::{StepMark, Undo};
 
 /// Inputs held over a communication step (and ramped by their derivatives).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1432,39 +1432,6 @@ impl Marked {
 /// diverged (or that it decides against), exactly, without a copy of the
 /// simulator.
 impl Simulator {
-    /// Marks the start of a step that can be taken back: until the mark is
-    /// dropped, [`Simulator::undo_to_mark`] brings the simulator back to
-    /// exactly this point, whatever [`Simulator::set_inputs`],
-    /// [`Simulator::set_input_rates`] and [`Simulator::advance`] did since. A
-    /// new mark replaces the previous one; a copy of the simulator starts
-    /// unmarked. While marked, the delay line ([`Simulator::history`], `==`)
-    /// keeps in front the samples its trimming drops when the mark goes
-    /// (see `Marked`); a copy and the serialized bytes leave them out.
-    pub fn mark_step_start(&mut self) {
-        if self.mark.0.longest_untrimmed > 0 {
-            self.trim_marked_history();
-        }
-        #[cfg(target_arch = "x86_64")]
-        if self.mark.0.wide.0 {
-            // SAFETY: the CPU has every feature `keep_start_wide` is built for.
-            unsafe { self.keep_start_wide() };
-        } else {
-            self.keep_start();
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        self.keep_start();
-        let n = self.history.len();
-        let m = &mut self.mark.0;
-        m.kept_samples = n;
-        m.longest_untrimmed = 2 * n + 2;
-        // No allocation during the step (none at all once both have held
-        // a step's worth): the line grows to one past `longest_untrimmed`,
-        // and at most its marked samples are dropped.
-        if n > m.room_for {
-            self.reserve_for_mark(n);
-        }
-    }
-
     /// The mark's copy of what a step overwrites (half a kilobyte).
     #[inline(always)]
     fn keep_start(&mut self) {
@@ -1506,10 +1473,55 @@ impl Simulator {
         m.room_for = n;
     }
 
+    /// Whether a step start is marked.
+    pub fn is_marked(&self) -> bool {
+        self.mark.0.longest_untrimmed > 0
+    }
+
+    /// How many samples in front of the delay line its trimming would drop
+    /// now (none but while a step is marked).
+    fn stale_samples(&self) -> usize {
+        let oldest_needed = self.time - self.params.law.reflex_delay;
+        let h = &self.history;
+        (1..h.len())
+            .take_while(|&k| h[k].time <= oldest_needed)
+            .count()
+    }
+}
+
+impl Undo for Simulator {
+    /// While marked, the delay line ([`Simulator::history`], `==`) keeps in
+    /// front the samples its trimming drops when the mark goes (see
+    /// `Marked`); a copy and the serialized bytes leave them out.
+    fn mark_step_start(&mut self) {
+        if self.mark.0.longest_untrimmed > 0 {
+            self.trim_marked_history();
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.mark.0.wide.0 {
+            // SAFETY: the CPU has every feature `keep_start_wide` is built for.
+            unsafe { self.keep_start_wide() };
+        } else {
+            self.keep_start();
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.keep_start();
+        let n = self.history.len();
+        let m = &mut self.mark.0;
+        m.kept_samples = n;
+        m.longest_untrimmed = 2 * n + 2;
+        // No allocation during the step (none at all once both have held
+        // a step's worth): the line grows to one past `longest_untrimmed`,
+        // and at most its marked samples are dropped.
+        if n > m.room_for {
+            self.reserve_for_mark(n);
+        }
+    }
+
     /// Forgets the mark: the steps since stay (and the delay line's
     /// deferred trimming is done).
     #[inline]
-    pub fn drop_mark(&mut self) {
+    fn drop_mark(&mut self) {
         let m = &mut self.mark.0;
         m.kept_samples = 0;
         m.longest_untrimmed = 0;
@@ -1517,17 +1529,9 @@ impl Simulator {
         self.trim_history();
     }
 
-    /// Whether a step start is marked.
-    pub fn is_marked(&self) -> bool {
-        self.mark.0.longest_untrimmed > 0
-    }
-
-    /// Takes the simulator back to its mark and drops the mark: afterwards
-    /// it equals the simulator at the mark, serializes to the same bytes and
-    /// continues bit for bit as it would have. What is worked out from the
-    /// state (its kinetics) is worked out again, the other caches start
-    /// empty. `false`, and nothing changes, when no step is marked.
-    pub fn undo_to_mark(&mut self) -> bool {
+    /// What is worked out from the state (its kinetics) is worked out
+    /// again, the other caches start empty.
+    fn undo_to_mark(&mut self) -> bool {
         let m = &mut self.mark.0;
         if m.longest_untrimmed == 0 {
             return false;
@@ -1550,16 +1554,6 @@ impl Simulator {
         self.state_outputs.0.take();
         self.outputs.0.take();
         true
-    }
-
-    /// How many samples in front of the delay line its trimming would drop
-    /// now (none but while a step is marked).
-    fn stale_samples(&self) -> usize {
-        let oldest_needed = self.time - self.params.law.reflex_delay;
-        let h = &self.history;
-        (1..h.len())
-            .take_while(|&k| h[k].time <= oldest_needed)
-            .count()
     }
 }
 

@@ -46,8 +46,26 @@ pub fn ramp(start: f64, rate: f64, t0: f64, t: f64) -> f64 {
     start + rate * (t - t0)
 }
 
-/// Where a step that can be taken back started (both plants'
-/// `mark_step_start` / `undo_to_mark`). The mark belongs to the simulator it
+/// A simulator whose step can be taken back, exactly and without a copy of
+/// it (both plants: a caller undoes a step that diverged, or that it
+/// decides against).
+pub trait Undo {
+    /// Marks the start of a step that can be taken back: until the mark is
+    /// dropped, [`Undo::undo_to_mark`] brings the simulator back to exactly
+    /// this point, whatever setting its inputs and advancing did since. A
+    /// new mark replaces the previous one; a copy of the simulator starts
+    /// unmarked.
+    fn mark_step_start(&mut self);
+    /// Takes the simulator back to its mark and drops the mark: afterwards
+    /// it equals the simulator at the mark, serializes to the same bytes and
+    /// continues bit for bit as it would have. `false`, and nothing changes,
+    /// when no step is marked.
+    fn undo_to_mark(&mut self) -> bool;
+    /// Forgets the mark: the steps since stay.
+    fn drop_mark(&mut self);
+}
+
+/// Where a step that can be taken back started (both plants' [`Undo`]). The mark belongs to the simulator it
 /// was made on and is no part of its state: a copy of the simulator starts
 /// unmarked (so an FMU state saved or restored never carries one), `==` and
 /// `Debug` ignore it, and it is never serialized.

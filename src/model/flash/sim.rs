@@ -5,7 +5,7 @@ use super::{joint_torque, Inputs, Outputs, Parameters};
 use crate::model::arm::{self, joint_acceleration_with, Trig};
 use crate::model::params::InvalidParameter;
 use crate::model::sim::{check_restored_joints, DecodeError, DIVERGENCE_SPEED};
-use crate::model::stepping::{ramp, substeps, StepMark};
+use crate::model::stepping::{ramp, substeps, StepMark, Undo};
 
 /// The continuous state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -128,40 +128,9 @@ impl Simulator {
         self.rates = *rates;
     }
 
-    /// Marks the start of a step that can be taken back: until the mark is
-    /// dropped, [`Simulator::undo_to_mark`] brings the simulator back to
-    /// exactly this point. A new mark replaces the previous one; a copy of
-    /// the simulator starts unmarked.
-    pub fn mark_step_start(&mut self) {
-        self.mark.0 = Some(Marked {
-            time: self.time,
-            inputs: self.inputs,
-            rates: self.rates,
-            state: self.state,
-        });
-    }
-
-    /// Forgets the mark: the steps since stay.
-    pub fn drop_mark(&mut self) {
-        self.mark.0 = None;
-    }
-
     /// Whether a step start is marked.
     pub fn is_marked(&self) -> bool {
         self.mark.0.is_some()
-    }
-
-    /// Takes the simulator back to its mark, exactly, and drops the mark;
-    /// `false`, and nothing changes, when no step is marked.
-    pub fn undo_to_mark(&mut self) -> bool {
-        let Some(m) = self.mark.0.take() else {
-            return false;
-        };
-        self.time = m.time;
-        self.inputs = m.inputs;
-        self.rates = m.rates;
-        self.state = m.state;
-        true
     }
 
     /// Kinetic energy ½ q̇ᵀ M q̇ (J).
@@ -279,6 +248,34 @@ impl Simulator {
             o.hand_acceleration[r] = j[r][0] * d.qd[0] + j[r][1] * d.qd[1] + jdqd[r];
         }
         o
+    }
+}
+
+/// The mark is a copy of the state and inputs: the Flash arm has no delay
+/// line.
+impl Undo for Simulator {
+    fn mark_step_start(&mut self) {
+        self.mark.0 = Some(Marked {
+            time: self.time,
+            inputs: self.inputs,
+            rates: self.rates,
+            state: self.state,
+        });
+    }
+
+    fn drop_mark(&mut self) {
+        self.mark.0 = None;
+    }
+
+    fn undo_to_mark(&mut self) -> bool {
+        let Some(m) = self.mark.0.take() else {
+            return false;
+        };
+        self.time = m.time;
+        self.inputs = m.inputs;
+        self.rates = m.rates;
+        self.state = m.state;
+        true
     }
 }
 
