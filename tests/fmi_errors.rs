@@ -6,6 +6,7 @@ mod fmi_support;
 
 use fmi_support::*;
 use host::{HostError, Instance, Status};
+use lambda_arm::model::{MUSCLE_COUNT, MUSCLE_NAMES};
 use std::ptr;
 
 fn expect_error(r: Result<impl std::fmt::Debug, HostError>, parts: &[&str]) {
@@ -318,10 +319,10 @@ fn bad_step_sizes_are_refused() {
 fn a_step_too_long_to_compute_is_refused_at_once() {
     let mut inst = running("huge-h");
     let t0 = std::time::Instant::now();
-    for h in [1e6, 1e300] {
+    for (h, count) in [(1e6, "internal steps"), (1e300, "1e303 internal steps")] {
         expect_error(
             inst.do_step(0.0, h),
-            &["communicationStepSize", "internal steps", "shorter"],
+            &["communicationStepSize", count, "of 0.001 s", "shorter"],
         );
     }
     assert!(
@@ -440,4 +441,29 @@ fn a_ramp_leaving_the_input_range_is_refused() {
     );
     // Nothing was simulated.
     assert_eq!(inst.get_real(&[vr("time")]).unwrap(), vec![0.0]);
+    // The same with every input ramping, the others inside their ranges.
+    let mut all: Vec<u32> = MUSCLE_NAMES
+        .iter()
+        .map(|m| vr(&format!("{m}.lambda")))
+        .collect();
+    all.extend([vr("hand.external_force.y"), fx]);
+    let mut rates = vec![1e-3; MUSCLE_COUNT];
+    rates.extend([1.0, 2e6]);
+    inst.set_real_input_derivatives(&all, 1, &rates).unwrap();
+    expect_error(
+        inst.do_step(0.0, 0.01),
+        &["hand.external_force.x", "20000", "outside its range"],
+    );
+    assert_eq!(inst.get_real(&[vr("time")]).unwrap(), vec![0.0]);
+    // And without the one that leaves, the step is taken: 9000 N ramping
+    // at -2e5 N/s for 0.01 s ends at 7000 N, inside [-10000, 10000] (but
+    // 11000 N the other way).
+    inst.set_real(&[fx], &[9000.0]).unwrap();
+    *rates.last_mut().unwrap() = -2e5;
+    inst.set_real_input_derivatives(&all, 1, &rates).unwrap();
+    assert_eq!(inst.do_step(0.0, 0.01).unwrap(), Status::Ok);
+    let [end] = inst.get_real(&[fx]).unwrap()[..] else {
+        panic!("one value")
+    };
+    assert!((end - 7000.0).abs() < 1e-9, "{end}");
 }

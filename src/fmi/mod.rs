@@ -106,9 +106,14 @@ mod tests {
     #[test]
     fn function_name_is_the_enclosing_function() {
         #[allow(non_snake_case)]
-        fn fmi2Example() -> &'static str {
-            crate::function_name!().get()
+        fn fmi2Example() -> super::FunctionName {
+            crate::function_name!()
         }
-        assert_eq!(fmi2Example(), "fmi2Example");
+        let name = fmi2Example();
+        assert_eq!(name.get(), "fmi2Example");
+        // Messages print it as the name; Debug quotes it.
+        assert_eq!(format!("{name}: x"), "fmi2Example: x");
+        assert_eq!(format!("{name:?}"), "\"fmi2Example\"");
+        assert_eq!(super::FunctionName::NONE.get(), "");
     }
 }
