@@ -123,12 +123,6 @@ impl Reads {
         self.0 & 1 << OTHER == 0
     }
 
-    /// Whether every value reference is an output's.
-    #[inline(always)]
-    pub fn only_outputs(self) -> bool {
-        self.0 & !(1 << OUTPUT_FROM_STATE | 1 << OUTPUT) == 0
-    }
-
     /// Whether every output among them follows from the state alone.
     #[inline(always)]
     pub fn from_state(self) -> bool {
@@ -322,7 +316,6 @@ mod tests {
             assert_eq!(Slot::encode(place), Some(slot), "{}", v.name);
             assert_eq!(slots.place(v.value_reference), place);
             let reads = slots.reads(&[v.value_reference]);
-            assert_eq!(reads.only_outputs(), matches!(place, Place::Output { .. }));
             match (v.var_type, v.causality, place) {
                 (VarType::Boolean, _, Place::Other) => assert!(!reads.all_real()),
                 (VarType::Real, Causality::Independent, Place::Time) => {}
@@ -404,18 +397,17 @@ mod tests {
         // What a Get of several reads: the union of their kinds.
         let all: Vec<u32> = table.iter().map(|v| v.value_reference).collect();
         let reads = slots.reads(&all);
-        assert!(!reads.only_outputs());
+        assert!(!reads.from_state());
         assert_eq!(
             reads.all_real(),
             table.iter().all(|v| v.var_type == VarType::Real)
         );
         assert_eq!(slots.reads(&[]), Reads(0));
-        assert!(Reads(0).only_outputs() && Reads(0).all_real() && Reads(0).from_state());
-        assert!(!Reads::UNKNOWN.all_real() && !Reads::UNKNOWN.only_outputs());
+        assert!(Reads(0).all_real() && Reads(0).from_state());
+        assert!(!Reads::UNKNOWN.all_real());
         for vr in [table.len() as u32, u32::MAX] {
             assert_eq!(slots.get(vr), Slot::OTHER);
             assert!(!slots.reads(&[vr]).all_real());
-            assert!(!slots.reads(&[vr]).only_outputs());
             assert_eq!(slots.input(vr), None);
             assert!(Slots::<M>::state_output_number(slots.table(), vr) > NUMBER as usize);
         }
