@@ -12,13 +12,12 @@
 //! this FMU, and one instance is not used by two threads at once.
 #![allow(clippy::missing_safety_doc)]
 
-use crate::fmi::FunctionName;
 use std::ffi::{c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use super::serialize::state_tag;
-use super::{Instance, Model, SavedState, Status};
+use super::{FunctionName, Instance, Model, SavedState, Status};
 
 /// The text of a caught panic.
 pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {

@@ -33,9 +33,8 @@ pub trait Model: Copy + Debug + PartialEq + Send + Sync + 'static {
     /// The input values; the shells keep input derivatives (rates) in the
     /// same shape.
     type Inputs: Copy + Debug + PartialEq + Send + 'static;
-    /// A running simulation: state, time, delay lines.
-    /// The simulator; the shell undoes a step that diverged through its
-    /// [`Undo`] (FMI 3.0's rule).
+    /// A running simulation: state, time, delay lines. The shell undoes a
+    /// step that diverged through its [`Undo`] (FMI 3.0's rule).
     type Sim: Clone + Debug + PartialEq + Send + Undo + 'static;
 
     /// The `modelIdentifier`: the shared library's and the archive's name.

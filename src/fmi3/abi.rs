@@ -4,7 +4,6 @@
 //! versions share is [`crate::fmi::ffi`].
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use crate::fmi::FunctionName;
 use std::ffi::{c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -13,6 +12,7 @@ use super::types::*;
 use super::RULES;
 use crate::fmi::ffi::{borrow, SendPtr};
 use crate::fmi::variable::lookup;
+use crate::fmi::FunctionName;
 use crate::fmi::{
     escape_log_message, Category, Causality, CoSimulation, Instance, IntermediateAccess,
     IntermediateCall, IntermediateUpdate, Logger, Model, Status, StepError, StepPlan,
