@@ -149,8 +149,8 @@ impl ArmOutput {
     /// Its number among the arm's outputs ([`ArmKinematics::kinematic_at`]):
     /// a model numbers its own outputs after these. The hand's position and
     /// velocity come first, numbered as [`crate::model::StateView`] holds
-    /// them, so that the Get of a controller's loop finds them with the one
-    /// comparison that also tells the slot's kind.
+    /// them, so that the Get of a controller's loop reads them after one
+    /// comparison.
     #[inline]
     pub fn number(self) -> usize {
         match self {

@@ -1428,9 +1428,7 @@ impl Marked {
     }
 }
 
-/// A step that can be taken back: for a caller that undoes a step which
-/// diverged (or that it decides against), exactly, without a copy of the
-/// simulator.
+/// What the step mark of [`Undo`] (below) is made of.
 impl Simulator {
     /// The mark's copy of what a step overwrites (half a kilobyte).
     #[inline(always)]

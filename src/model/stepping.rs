@@ -65,8 +65,9 @@ pub trait Undo {
     fn drop_mark(&mut self);
 }
 
-/// Where a step that can be taken back started (both plants' [`Undo`]). The mark belongs to the simulator it
-/// was made on and is no part of its state: a copy of the simulator starts
+/// Where a step that can be taken back started (both plants' [`Undo`]).
+/// The mark belongs to the simulator it was made on and is no part of its
+/// state: a copy of the simulator starts
 /// unmarked (so an FMU state saved or restored never carries one), `==` and
 /// `Debug` ignore it, and it is never serialized.
 #[derive(Default)]
